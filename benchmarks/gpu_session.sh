@@ -10,8 +10,10 @@
 # largest: the largest 3D fp32 scene for 100 steps (benchmarks/largest_scene.py);
 # kt80:    kt_impact --resolution 80 (fp64) without and with reordering, then the profile of the final
 #          checkpoint (the post-impact order) as run, shuffled and reordered;
-# cudatest [K]: the CUDA suite (with K: only the tests that pytest -k K selects);
+# cudatest [K]: the CUDA suite but tests/test_gpu_validation.py (with K: only the tests that pytest -k K selects);
+# validation [K]: tests/test_gpu_validation.py, the issues' checks at their GPU resolutions (~6 min on an H100);
 # pierazzo: the Pierazzo et al. 2008 resolution study 10 / 20 / 40 at 5 and 20 km/s (benchmarks/pierazzo_resolution.py);
+# pvariants: the Pierazzo trade study (benchmarks/pierazzo_resolution.py --variants) at 10 / 20 / 40;
 # nakamura [RES...]: the Nakamura & Fujiwara 1991 shot in 3D at resolutions 32 48 (the fragment slope);
 # mini:    the CUDA suite and the plane fp32 profile (for a short budget);
 # oblique: the oblique 3D impact at 16 particles per impactor radius (issue 16; benchmarks/kt_oblique_runs.py).
@@ -19,6 +21,7 @@
 #          docs/axisymmetric.md section 11), one angle per call, stopped cleanly at 480 s of wall time and
 #          continued by the next call with `restart`; device memory sampled by nvidia-smi every 2 s.  On an H100
 #          the 90 deg run needs ~100 s of setup and ~175 s of stepping (6.0 M particles, 1189 steps, 11.1 GB).
+# collins [restart]: the Collins et al. 2020 preset (kt_impact --set preset=collins2020) at resolution 8, as unconfined.
 # Everything lands under $OUT; the last lines printed are the tables.  (The calls of 2026-12-15 and their
 # results: benchmarks/results/gpu_issue14_h100.md.)
 set -uo pipefail
@@ -42,7 +45,8 @@ profile() {   # profile_step.py with a label: profile LABEL TIMEOUT ARGS...
 
 case $stage in
   final)
-    timeout 170 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs tests/ > "$OUT/pytest_cuda.txt" 2>&1
+    timeout 170 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs --ignore tests/test_gpu_validation.py tests/ \
+      > "$OUT/pytest_cuda.txt" 2>&1
     tail -2 "$OUT/pytest_cuda.txt"
     profile plane 150 --geometry plane --precision fp32 --sizes 1e5 1e6 4e6 1e7 --repeats 3 --guard-backup host
     profile 3d 110 --geometry 3d --precision fp32 --sizes 1e6 8e6 --orders lattice shuffled reordered --repeats 3 --guard-backup host
@@ -50,10 +54,15 @@ case $stage in
       --variants '[["plane","fp32","4e6"],["3d","fp32","8e6"]]' > "$OUT/cmp.log" 2>&1
     tail -5 "$OUT/cmp.log"
     ;;
-  cudatest) # the CUDA suite, or the part of it that -k ${2} selects
-    timeout 170 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs ${2:+-k "$2"} tests/ \
-      > "$OUT/pytest_cuda.txt" 2>&1
+  cudatest) # the CUDA suite without the validation runs, or the part of it that -k ${2} selects
+    timeout 170 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs ${2:+-k "$2"} \
+      --ignore tests/test_gpu_validation.py tests/ > "$OUT/pytest_cuda.txt" 2>&1
     echo "pytest rc=$?"; tail -4 "$OUT/pytest_cuda.txt"
+    ;;
+  validation) # the issues' checks at their GPU resolutions (tests/test_gpu_validation.py), or the part -k ${2} selects
+    timeout 580 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rxXs -s ${2:+-k "$2"} \
+      tests/test_gpu_validation.py > "$OUT/pytest_validation.txt" 2>&1
+    echo "pytest rc=$?"; grep -E "^(3D|[0-9]+ |D1/D0|n )" "$OUT/pytest_validation.txt"; tail -8 "$OUT/pytest_validation.txt"
     ;;
   pierazzo) # the Pierazzo et al. 2008 benchmark at 10 / 20 / 40 particles per radius, 5 and 20 km/s (issue 13)
     timeout 560 python3 benchmarks/pierazzo_resolution.py --resolutions 10 20 40 --device cuda:0 \
@@ -61,19 +70,26 @@ case $stage in
     echo "rc=$?"; tail -12 "$OUT/pierazzo.log"
     (cd /tmp && find p08 -name 'peak_pressure.csv' -o -name 'summary.json' -o -name 'report.md' | tar -cf - -T - | tar -xf - -C "$OUT")
     ;;
+  pvariants) # the Pierazzo trade study: lower h/dx, Wendland, weaker viscosity, at 10 / 20 / 40 (issue 13 section 3)
+    timeout 580 python3 benchmarks/pierazzo_resolution.py --variants --resolutions 10 20 40 --device cuda:0 \
+      --out /tmp/p08v --json "$OUT/pierazzo_variants.json" --markdown "$OUT/tradeoff_pierazzo2008.md" > "$OUT/pvariants.log" 2>&1
+    echo "rc=$?"; grep -E "^[a-z_=0-9.,]+: V" "$OUT/pvariants.log"
+    ;;
   nakamura) # the Nakamura & Fujiwara 1991 shot in 3D at finer resolutions (issue 13 section 1: the fragment slope)
     rs="${*:2}"
     for R in ${rs:-32 48}; do
       timeout 280 python3 -m warpsph.cases nakamura_fujiwara --device cuda:0 --resolution $R --no-frames --quiet \
         --out /tmp/nf$R --overwrite > "$OUT/nf$R.log" 2>&1
       echo "resolution $R rc=$?"; cp /tmp/nf$R/summary.json "$OUT/nf${R}_summary.json" 2>/dev/null
+      cp /tmp/nf$R/fragments.csv "$OUT/nf${R}_fragments.csv" 2>/dev/null
       python3 -c "import json,sys; s=json.load(open(sys.argv[1])); m=s['metrics']; print(s['n_particles'], s['steps'], \
         round(s['wall_s'], 1), {k: m.get(k) for k in ('largest_fragment_fraction', 'fragment_slope')})" \
         "$OUT/nf${R}_summary.json" 2>&1 | tail -1
     done
     ;;
   mini)     # what fits a short device budget: the CUDA suite and the plane fp32 profile with memory
-    timeout 170 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs tests/ > "$OUT/pytest_cuda.txt" 2>&1
+    timeout 170 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs --ignore tests/test_gpu_validation.py tests/ \
+      > "$OUT/pytest_cuda.txt" 2>&1
     tail -2 "$OUT/pytest_cuda.txt"
     profile plane 120 --geometry plane --precision fp32 --sizes 1e5 4e6 1e7 --orders lattice reordered --repeats 3 --guard-backup host
     ;;
@@ -115,7 +131,21 @@ case $stage in
     tar --exclude checkpoints --exclude frames -czf - -C /tmp "u$ang" | split -b 15m - "$OUT/u${ang}.tgz.part"
     ls -la "$OUT"
     ;;
+  collins)  # the Collins et al. 2020 Chicxulub preset at resolution 8 (1.3 M particles), as `unconfined`
+    d=/tmp/c20; log="$OUT/c20_${2:-new}.log"
+    nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits -lms 2000 > "$OUT/smi_c20_${2:-new}.txt" &
+    smi=$!
+    if [ "${2:-}" = restart ]; then
+      timeout 590 python3 -m warpsph.cases kt_impact --device cuda:0 --restart $d --quiet --max-wall 480 > "$log" 2>&1
+    else
+      timeout 590 python3 -m warpsph.cases kt_impact --device cuda:0 --set preset=collins2020 --resolution 8 \
+        --no-frames --quiet --max-wall 480 --out $d --overwrite > "$log" 2>&1
+    fi
+    echo "rc=$? (5: stopped at --max-wall, continue with: collins restart)"; kill $smi
+    tail -c 1500 "$log"; echo; sort -n "$OUT/smi_c20_${2:-new}.txt" | tail -1 | sed 's/^/peak MiB used: /'
+    tar --exclude checkpoints --exclude frames -czf - -C /tmp c20 | split -b 15m - "$OUT/c20.tgz.part"
+    ;;
   *)
-    echo "unknown stage $stage (final, cudatest, pierazzo, nakamura, mini, largest, kt80, oblique, unconfined)"; exit 2
+    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins)"; exit 2
     ;;
 esac

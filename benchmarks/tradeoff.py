@@ -101,6 +101,9 @@ STUDY = {
         quick=(4, 6, 8), full=(4, 6, 8, 12)),
 }
 
+# trade studies of other scripts, appended to tradeoff.md (file in --out: the script that writes it)
+OTHER_STUDIES = {"tradeoff_pierazzo2008.md": "benchmarks/pierazzo_resolution.py --variants"}
+
 SETTINGS = ("resolution", "kernel", "integrator", "precision", "cfl")
 BASE_COLUMNS = ("case", "design", "resolution", "kernel", "h_factor", "integrator", "precision", "cfl", "status",
                 "n_particles", "steps", "wall_s", "total_s", "cpu_s", "loadavg", "metric_name", "metric",
@@ -679,6 +682,11 @@ def write_md(out_dir):
             continue
         info = analyse(case_name, rows)
         lines += md_case(case_name, rows, info)
+    for name in OTHER_STUDIES:          # written by their own scripts; carried into tradeoff.md as they are
+        path = os.path.join(out_dir, name)
+        if os.path.isfile(path):
+            with open(path) as f:
+                lines += ["", f.read().rstrip("\n"), ""]
     from warpsph.io import write_text
     write_text(os.path.join(out_dir, "tradeoff.md"), "\n".join(lines))
 

@@ -25,7 +25,7 @@ between particles both with D < 1; a fully damaged particle is its own fragment;
 Metrics: `largest_fragment_fraction` (largest target fragment / target mass) and `fragment_slope` b of the
 cumulative number N(> m) ~ (m/M_t)^-b over fit_from <= m/M_t <= fit_to, against the experiment (0.31, BA94's
 3D SPH 0.30) and the power law of the experiment's fine fragments (b = 0.6); see tests/test_fracture.py for the
-sources of these numbers.
+sources of these numbers.  OUT/fragments.csv lists every fragment's mass (`mass_kg`, `mass_fraction`).
 """
 from math import cos, pi, radians, sin, sqrt
 
@@ -33,6 +33,7 @@ import numpy as np
 
 from warpsph.analysis.fragments import cumulative_slope, fragment_masses
 from warpsph.errors import InputError
+from warpsph.io import write_text
 from warpsph.materials import BASALT_TILLOTSON, BASALT_WEIBULL, Material, MieGruneisen, VonMises
 from warpsph.params import Param
 from warpsph.scene import Disc, Scene, Sphere
@@ -109,13 +110,13 @@ def build(v):
 
 
 def fragment_metrics(snap, scene, v):
-    """Fragments of the target at the end (see the module docstring)."""
+    """Fragments of the target at the end (see the module docstring): the metrics and the masses, descending."""
     tgt = snap["body"] == 0
     D = np.minimum(np.maximum(snap["damage_t"][tgt], 0.0), 1.0) ** 3
     mass = scene.ring_factor() * snap["m"][tgt]
     masses, _ = fragment_masses(snap["x"][tgt, :scene.dim], D, mass, 1.5 * scene.dx)
     M = mass.sum()
-    return dict(largest_fragment_fraction=float(masses[0] / M),
+    return masses, dict(largest_fragment_fraction=float(masses[0] / M),
                 second_fragment_fraction=float(masses[1] / M) if len(masses) > 1 else 0.0,
                 fragment_slope=cumulative_slope(masses, M, v["fit_from"], v["fit_to"]),
                 n_fragments=int(len(masses)), fully_damaged_mass_fraction=float(mass[D >= 1.0].sum() / M),
@@ -123,14 +124,24 @@ def fragment_metrics(snap, scene, v):
 
 
 def metrics(result, v):
-    out = fragment_metrics(result.snapshot, result.sim.scene, v)
+    result._fragments, out = fragment_metrics(result.snapshot, result.sim.scene, v)
     out.update(projectile_radius=result.sim.scene.projectile_radius, fit_from=v["fit_from"], fit_to=v["fit_to"],
                **{f"reference_{k}": val for k, val in REFERENCE.items()})
     return out
+
+
+def report(result, v):
+    """OUT/fragments.csv: every target fragment's mass, descending (refit the slope over any range from it)."""
+    if not hasattr(result, "_fragments"):
+        return
+    masses = result._fragments
+    M = float(np.sum(masses))
+    write_text(f"{result.out_dir}/fragments.csv", "mass_kg,mass_fraction\n"
+               + "".join(f"{m:.9g},{m / M:.9g}\n" for m in masses))
 
 
 CASE = register(Case(
     name="nakamura_fujiwara",
     description="Nakamura & Fujiwara 1991 / Benz & Asphaug 1994: 0.2 g nylon at 3.2 km/s into a 6 cm basalt "
                 "sphere (Grady-Kipp fracture); largest fragment and fragment-mass slope",
-    params=PARAMS, build=build, t_end=40e-6, frames=8, metrics=metrics, mode_defaults=mode_defaults))
+    params=PARAMS, build=build, t_end=40e-6, frames=8, metrics=metrics, report=report, mode_defaults=mode_defaults))

@@ -43,6 +43,7 @@ from math import sqrt
 import numpy as np
 
 from warpsph.errors import InputError
+from warpsph.io import write_text
 from warpsph.materials import evaluate_eos, tillotson_aluminium
 from warpsph.params import Param
 from warpsph.scene import Disc, Rectangle, Scene, Wall
@@ -207,9 +208,8 @@ def report(result, v):
         return
     depth, p = result._pierazzo
     out = result.out_dir
-    with open(f"{out}/peak_pressure.csv", "w") as f:
-        f.write("distance_m,peak_pressure_pa\n")
-        f.writelines(f"{d:.9g},{q:.9g}\n" for d, q in zip(depth, p))
+    write_text(f"{out}/peak_pressure.csv",
+               "distance_m,peak_pressure_pa\n" + "".join(f"{d:.9g},{q:.9g}\n" for d, q in zip(depth, p)))
     m = result.summary["metrics"]
     ref = reference(v["velocity"])
     lines = [f"# pierazzo2008: Al sphere (a = {m['projectile_radius']:g} m) on Al at {v['velocity']:g} m/s, "
@@ -234,8 +234,7 @@ def report(result, v):
               "Profile: peak_pressure.csv."]
     if ref and ref.get("n_sph"):
         lines.append(f"The SPH code of the comparison decayed fastest: n = {ref['n_sph']:g}.")
-    with open(f"{out}/report.md", "w") as f:
-        f.write("\n".join(lines) + "\n")
+    write_text(f"{out}/report.md", "\n".join(lines) + "\n")
 
 
 CASE = register(Case(

@@ -193,12 +193,15 @@ def test_corrected_axis_column_and_internal_energy(key):
 @pytest.mark.slow
 def test_corrected_lithostatic_target_stays_at_rest(tmp_path):
     """tests/test_kt_impact.py's lithostatic target (the K/T target without the impactor, gravity, the
-    axis and the free surface) with the corrected gradient: max speed < 1 m/s and the surface does not drift
-    (mean top-row displacement < 1 % of dx), the bounds of that test, over 20 s (that test: 60 s; 20 s keep
-    the suite's time, and the failure they guard against -- the profile integrated with the standard
-    operator's lattice moment 0.99 instead of the corrected operator's 1, warpsph/initial.py -- fails it:
-    measured 1.65 m/s and 0.019 dx by 20 s, 2.2 m/s and 0.10 dx by 60 s)."""
-    sc = cases.get("kt_impact").scene(gradient="corrected")
+    axis and the free surface) with the corrected gradient, at that test's resolution 8 and with its bounds:
+    max speed < 1 m/s and the surface does not drift (mean top-row displacement < 1 % of the default dx,
+    9.4 m) over 60 s.  The failure they guard against -- the profile integrated with the standard operator's
+    lattice moment 0.99 instead of the corrected operator's 1, warpsph/initial.py -- fails it: measured
+    2.08 m/s and 87 m by 60 s at resolution 8 (2.2 m/s and 94 m at 16); the fixed profile: 0.032 m/s, 0.7 m."""
+    from test_kt_impact import LITHO_RESOLUTION
+    kt = cases.get("kt_impact")
+    dx_default = kt.scene().dx
+    sc = kt.scene(gradient="corrected", resolution=LITHO_RESOLUTION)
     sc.bodies = sc.bodies[:1]
     dx = sc.dx
 
@@ -206,11 +209,11 @@ def test_corrected_lithostatic_target_stays_at_rest(tmp_path):
         top = sim.arrays0["x"][:, 1] > -dx
         return dict(vmax=float(np.sqrt((snap["v"] ** 2).sum(1)).max()),
                     top=float(np.mean(snap["x"][top, 1] - sim.arrays0["x"][top, 1])))
-    rows = ws.run(sc, out=str(tmp_path / "litho"), t_end=20.0, frames=4, quiet=True, write_frames=False,
+    rows = ws.run(sc, out=str(tmp_path / "litho"), t_end=60.0, frames=12, quiet=True, write_frames=False,
                   track=track).history
-    print("vmax", max(r["vmax"] for r in rows), "top drift / dx", max(abs(r["top"]) for r in rows) / dx)
+    print("vmax", max(r["vmax"] for r in rows), "top drift [m]", max(abs(r["top"]) for r in rows))
     assert max(r["vmax"] for r in rows) < 1.0
-    assert max(abs(r["top"]) for r in rows) < 0.01 * dx
+    assert max(abs(r["top"]) for r in rows) < 0.01 * dx_default
 
 
 STABILITY_GAPS = {  # tests/stability_scenarios.py scenes with the corrected gradient (docs/axisymmetric.md section 7)

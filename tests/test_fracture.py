@@ -336,7 +336,7 @@ def nf91_axisymmetric(tmp_path_factory):
     """The head-on axisymmetric stand-in, 40 particles per target radius (2542 particles)."""
     from warpsph import cases
     return cases.get("nakamura_fujiwara").run(out=str(tmp_path_factory.mktemp("nf91ax")), geometry="axisymmetric",
-                                              write_frames=False).summary
+                                              write_frames=False)
 
 
 SLOPE_GAP = ("measured: no slope at resolution 16 (fewer than 3 fragments between 1e-3 and 3e-2 M_t: the largest "
@@ -365,8 +365,24 @@ def test_nakamura_fujiwara_against_the_experiment(nf91, metric, reference):
 @pytest.mark.xfail(strict=True, reason=AXI_GAP)
 def test_nakamura_fujiwara_axisymmetric_stand_in(nf91_axisymmetric):
     """The head-on axisymmetric version (~10 s) against the same reference."""
-    got = nf91_axisymmetric["metrics"]["largest_fragment_fraction"]
+    got = nf91_axisymmetric.summary["metrics"]["largest_fragment_fraction"]
     assert abs(got - NF91_LARGEST) <= NF91_TOL * NF91_LARGEST, got
+
+
+@pytest.mark.slow
+def test_fragments_csv_lists_every_fragment(nf91_axisymmetric):
+    """OUT/fragments.csv: one row per fragment, descending, masses summing to the target's (rings: 2 pi m); the
+    summary's largest fraction and count are its first row and its length."""
+    import numpy as np
+    res = nf91_axisymmetric
+    m = res.summary["metrics"]
+    tab = np.loadtxt(f"{res.out_dir}/fragments.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert len(tab) == m["n_fragments"]
+    assert np.all(np.diff(tab[:, 0]) <= 0)
+    snap = res.snapshot
+    target = res.sim.scene.ring_factor() * snap["m"][snap["body"] == 0].sum()
+    assert tab[:, 0].sum() == pytest.approx(target, rel=1e-6)           # 9 significant digits written
+    assert tab[0, 1] == pytest.approx(m["largest_fragment_fraction"], rel=1e-8)
 
 
 def test_kt_impact_fracture_option():

@@ -157,11 +157,19 @@ def test_modern_deposit_against_eq47(modern):
     assert m["deposit_rings_within_factor3_eq47"] == 6
 
 
+LITHO_RESOLUTION = 8     # the lithostatic checks' resolution (the case's default: 16)
+
+
 @pytest.mark.slow
 def test_lithostatic_target_stays_at_rest(tmp_path):
     """The default target without the impactor: max speed < 1 m/s over 60 s of simulated time and the
-    surface does not drift (mean top-row displacement < 1 % of dx)."""
-    sc = KT.scene()
+    surface does not drift (mean top-row displacement < 1 % of the default dx, 9.4 m).  Run at resolution 8
+    (8x cheaper than the default 16): the settling does not depend on it -- measured max speed 0.951 m/s and
+    drift 8.5 m at 8, 0.948 m/s and 8.0 m at 16 -- and neither does the failure it guards against: the profile
+    integrated with g instead of g / M (M the lattice gradient moment, warpsph/initial.py) gives 3.0 m/s and
+    97 m at 8."""
+    dx_default = KT.scene().dx
+    sc = KT.scene(resolution=LITHO_RESOLUTION)
     sc.bodies = sc.bodies[:1]
     dx = sc.dx
     rows = ws.run(sc, out=str(tmp_path / "litho"), t_end=60.0, frames=12, quiet=True, write_frames=False,
@@ -170,7 +178,7 @@ def test_lithostatic_target_stays_at_rest(tmp_path):
                       top=float(np.mean(snap["x"][sim.arrays0["x"][:, 1] > -dx, 1] - sim.arrays0["x"][sim.arrays0["x"][:, 1] > -dx, 1])))
                   ).history
     assert max(r["vmax"] for r in rows) < 1.0
-    assert max(abs(r["top"]) for r in rows) < 0.01 * dx
+    assert max(abs(r["top"]) for r in rows) < 0.01 * dx_default
 
 
 @pytest.fixture(scope="module")

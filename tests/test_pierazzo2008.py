@@ -186,7 +186,11 @@ def run5(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def run20(tmp_path_factory):
-    return P08.run(out=str(tmp_path_factory.mktemp("p20")), velocity=2e4, write_frames=False)
+    """20 km/s in a target of 6 a x 7.5 a (the default: 10 a x 12.5 a), which is all P_CC (r/a <= 1.2) needs:
+    measured at 20 per radius P_CC = 396.8688 GPa in both (H100, default target; CPU, this one); 6 a reaches 4x
+    fewer particle-steps.  The decay exponent over 4-10 a needs the default target: tests/test_gpu_validation.py."""
+    return P08.run(out=str(tmp_path_factory.mktemp("p20")), velocity=2e4, profile_extent=6.0, fit_to=6.0,
+                   write_frames=False)
 
 
 def _within(value, ref, sd):
@@ -238,12 +242,3 @@ def test_max_near_contact_against_planar(run5):
 def test_contact_pressure_20kms(run20):
     """P_CC, the mean axis peak over r/a <= 1.2, inside the codes' 379 +- 26 GPa."""
     _contact_pressure_within_the_codes(run20, 20e3, 1.2)
-
-
-@pytest.mark.xdist_group("pierazzo20")
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured n = 2.422 over 4 <= r/a <= 10 at 20 particles per radius, 0.022 above the "
-                   "codes' 2.3 + 0.1 (their individual values 2.27-2.53); 2.257 / 2.48 at 10 / 40 per radius (GPU; "
-                   "Richardson 2.51): n grows with resolution at 20 km/s")
-def test_decay_exponent_20kms(run20):
-    assert _within(run20.summary["metrics"]["decay_exponent"], *CODES[20e3]["n"])
