@@ -14,7 +14,6 @@ every resolution and speed: a lower h/dx (h_factor 1.0 instead of the cubic kern
 range); the table's "variant" column names them.  (No Riemann-solver or limiter viscosity exists in warpsph.)
 """
 import argparse
-import json
 import os
 import sys
 
@@ -22,6 +21,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from benchmarks.resolution_study import richardson  # noqa: E402
 from warpsph import cases  # noqa: E402
+from warpsph.io import write_json, write_text  # noqa: E402
 from warpsph.solver import init_warp  # noqa: E402
 
 
@@ -43,13 +43,16 @@ def main(argv=None):
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a case parameter")
     ap.add_argument("--variants", action="store_true", help="the trade study of VARIANTS (module docstring)")
     a = ap.parse_args(argv)
+    init_warp()
+    case = cases.get("pierazzo2008")
+    params = {p.name: p for p in case.all_params()}
     over = {}
     for kv in a.set:
         k, _, val = kv.partition("=")
-        over[k] = val
+        if k not in params:
+            ap.error(f"--set {kv}: no parameter {k!r} (python -m warpsph.cases pierazzo2008 --params)")
+        over[k] = params[k].parse(val)
     variants = VARIANTS if a.variants else {",".join(a.set) or "default": over}
-    init_warp()
-    case = cases.get("pierazzo2008")
     from warpsph.cases.pierazzo2008 import reference
     rows = []
     for (label, kw), V, res in ((lv, V, res) for lv in variants.items() for V in a.velocities for res in a.resolutions):
@@ -91,11 +94,9 @@ def main(argv=None):
     text = "\n".join(lines) + (f"\n\nMachine: {a.machine}\n" if a.machine else "\n")
     print(text)
     if a.markdown:
-        with open(a.markdown, "w") as f:
-            f.write(text)
+        write_text(a.markdown, text)
     if a.json:
-        with open(a.json, "w") as f:
-            json.dump(rows, f, indent=2)
+        write_json(a.json, rows)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """The issues' checks at the resolutions the issues name, where those need a GPU (marker `cuda`).
 
-    python -m pytest -m cuda -q tests/test_gpu_validation.py        (~6 min on one H100)
+    python -m pytest -m cuda -q tests/test_gpu_validation.py    (estimated ~6 min on one H100 from the runs' timings)
 
 Each check here is the one its issue states, at the issue's resolution; the CPU suite keeps the cheaper
 checks of the same models (tests/test_kt_oblique.py, tests/test_axisymmetric.py, tests/test_pierazzo2008.py).
