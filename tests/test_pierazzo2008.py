@@ -242,3 +242,30 @@ def test_max_near_contact_against_planar(run5):
 def test_contact_pressure_20kms(run20):
     """P_CC, the mean axis peak over r/a <= 1.2, inside the codes' 379 +- 26 GPa."""
     _contact_pressure_within_the_codes(run20, 20e3, 1.2)
+
+
+def test_resolution_script_runs_a_variant_on_the_cpu(tmp_path, capsys):
+    """benchmarks/pierazzo_resolution.py (the resolution and trade study) at a tiny size: --set is parsed as the
+    CLI parses it, the row names its variant, the files are written; an unknown --set is one line, exit 2."""
+    import importlib.util
+    import json
+    import os
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    spec = importlib.util.spec_from_file_location("pierazzo_resolution",
+                                                  os.path.join(root, "benchmarks", "pierazzo_resolution.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    args = ["--resolutions", "4", "--velocities", "5000", "--set", "h_factor=1.0", "--set", "profile_extent=4",
+            "--set", "fit_from=2", "--set", "fit_to=4", "--out", str(tmp_path / "runs"),
+            "--json", str(tmp_path / "r.json"), "--markdown", str(tmp_path / "r.md")]
+    mod.main(args)
+    rows = json.load(open(tmp_path / "r.json"))
+    assert len(rows) == 1 and rows[0]["variant"] == "h_factor=1.0,profile_extent=4,fit_from=2,fit_to=4"
+    assert "| h_factor=1.0,profile_extent=4" in open(tmp_path / "r.md").read()
+    import glob
+    (summary,) = glob.glob(str(tmp_path / "runs" / "v5000_r4_*" / "summary.json"))
+    assert json.load(open(summary))["parameters"]["h_factor"] == 1.0      # the run used the variant
+    assert set(mod.VARIANTS) >= {"default", "h_factor=1.0", "kernel=wendland"}
+    with pytest.raises(SystemExit) as e:
+        mod.main(["--set", "nope=1"])
+    assert e.value.code == 2 and "no parameter 'nope'" in capsys.readouterr().err
