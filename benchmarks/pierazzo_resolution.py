@@ -21,6 +21,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from benchmarks.resolution_study import richardson  # noqa: E402
 from warpsph import cases  # noqa: E402
+from warpsph.errors import InputError  # noqa: E402
 from warpsph.io import write_json, write_text  # noqa: E402
 from warpsph.solver import init_warp  # noqa: E402
 
@@ -45,13 +46,10 @@ def main(argv=None):
     a = ap.parse_args(argv)
     init_warp()
     case = cases.get("pierazzo2008")
-    params = {p.name: p for p in case.all_params()}
-    over = {}
-    for kv in a.set:
-        k, _, val = kv.partition("=")
-        if k not in params:
-            ap.error(f"--set {kv}: no parameter {k!r} (python -m warpsph.cases pierazzo2008 --params)")
-        over[k] = params[k].parse(val)
+    try:
+        over = case.parse_sets(a.set)
+    except InputError as e:
+        ap.error(str(e))
     variants = VARIANTS if a.variants else {",".join(a.set) or "default": over}
     from warpsph.cases.pierazzo2008 import reference
     rows = []

@@ -46,8 +46,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     init_warp()
     case = cases.get(a.case)
-    by_name = {p.name: p for p in case.all_params()}
-    extra = {k: by_name[k].parse(v) for k, v in (s.split("=", 1) for s in a.sets)}
+    extra = case.parse_sets(a.sets)
     rows = []
     for res in a.values:
         r = case.run(overwrite=True, out=os.path.join(a.out, f"{a.case}_r{res}"), device=a.device, resolution=res,

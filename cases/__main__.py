@@ -199,15 +199,7 @@ def main(argv=None):
                       if any(p.name == "mode" for p in case.params) else "* default set from the case's other parameters")
             return 0
         by_name = {p.name: p for p in case.all_params()}
-        values = {}
-        for item in args.sets:
-            if "=" not in item:
-                return _fail(f"--set {item!r} is not of the form NAME=VALUE")
-            k, val = item.split("=", 1)
-            k = k.strip()
-            if k not in by_name:
-                return _fail(f"unknown parameter {k!r} for case {case.name} (known: {', '.join(by_name)})")
-            values[k] = by_name[k].parse(val)
+        values = case.parse_sets(args.sets)
         for flag, pname in ((args.t_end, "t_end"), (args.frames, "frames"), (args.precision, "precision")):
             if flag is not None:
                 values[pname] = by_name[pname].parse(flag)

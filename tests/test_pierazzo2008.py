@@ -268,4 +268,4 @@ def test_resolution_script_runs_a_variant_on_the_cpu(tmp_path, capsys):
     assert set(mod.VARIANTS) >= {"default", "h_factor=1.0", "kernel=wendland"}
     with pytest.raises(SystemExit) as e:
         mod.main(["--set", "nope=1"])
-    assert e.value.code == 2 and "no parameter 'nope'" in capsys.readouterr().err
+    assert e.value.code == 2 and "unknown parameter 'nope'" in capsys.readouterr().err
