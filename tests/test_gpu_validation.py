@@ -1,6 +1,6 @@
 """The issues' checks at the resolutions the issues name, where those need a GPU (marker `cuda`).
 
-    python -m pytest -m cuda -q tests/test_gpu_validation.py    (estimated ~6 min on one H100 from the runs' timings)
+    python -m pytest -m cuda -q tests/test_gpu_validation.py    (estimated ~7 min on one H100 from the runs' timings)
 
 Each check here is the one its issue states, at the issue's resolution; the CPU suite keeps the cheaper
 checks of the same models (tests/test_kt_oblique.py, tests/test_axisymmetric.py, tests/test_pierazzo2008.py).
@@ -14,7 +14,11 @@ References (as in the CPU files):
 - issue 10: iron_bar axisymmetric against 3D at 20 across ("3D at 20 on the GPU"): L1/L0 within 1 %, footprint
   D1/D0 within 3 %;
 - issue 13: Pierazzo et al. 2008 (MAPS 43, 1917) at 20 km/s, 20 particles per projectile radius: the decay
-  exponent n over 4 <= r/a <= 10 inside the eight codes' 2.3 +- 0.1.
+  exponent n over 4 <= r/a <= 10 inside the eight codes' 2.3 +- 0.1;
+- issue 13: Nakamura & Fujiwara 1991 at 48 particles per target radius, the first resolution whose particles
+  resolve the experiment's fine-fragment range 1e-5 .. 5e-4 M_t (one particle 2.2e-6 M_t): the largest fragment
+  and the cumulative slope over that range within 30 % of the experiment's 0.31 and 0.6 (references and tolerance
+  as in tests/test_fracture.py).
 """
 import math
 import os
@@ -103,3 +107,29 @@ def test_pierazzo_decay_exponent_20kms(tmp_path):
                                       device=GPU).summary["metrics"]
     print("n", m["decay_exponent"])
     assert 2.3 - 0.1 <= m["decay_exponent"] <= 2.3 + 0.1
+
+
+NF_RES = 48                      # 464,133 particles; one particle is 2.2e-6 of the target
+
+
+@pytest.fixture(scope="module")
+def nf48(tmp_path_factory):
+    """The experiment's 30-degree shot at 48 per radius, the slope fitted over the experiment's own range."""
+    return cases.get("nakamura_fujiwara").run(out=str(tmp_path_factory.mktemp("nf48")), resolution=NF_RES,
+                                              fit_from=1e-5, fit_to=5e-4, write_frames=False,
+                                              device=GPU).summary["metrics"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("metric, reference", [
+    pytest.param("largest_fragment_fraction", 0.31, marks=pytest.mark.xfail(strict=True, reason=(
+        "measured 0.435 at 48 (one H100 and the 2-core CPU, identical to 17 digits; 0.383 / 0.370 / 0.385 at "
+        "16 / 20 / 32): +40 %, the largest fragment grows with resolution"))),
+    pytest.param("fragment_slope", 0.6, marks=pytest.mark.xfail(strict=True, reason=(
+        "measured 0.409 over 1e-5 .. 5e-4 M_t at 48 (85 fragments of 5-230 particles) on the 2-core CPU, -32 %; "
+        "the H100 run of the scene matched that run in every summary metric"))),
+])
+def test_nakamura_fujiwara_at_48(nf48, metric, reference):
+    """Within 30 % of the experiment (Nakamura & Fujiwara 1991; tolerance as in tests/test_fracture.py)."""
+    print(metric, nf48[metric], "reference", reference)
+    assert abs(nf48[metric] - reference) <= 0.30 * reference
