@@ -19,6 +19,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from warpsph import cases  # noqa: E402
+from warpsph.errors import InputError  # noqa: E402
 from warpsph.solver import init_warp  # noqa: E402
 
 
@@ -46,7 +47,10 @@ def main(argv=None):
     a = ap.parse_args(argv)
     init_warp()
     case = cases.get(a.case)
-    extra = case.parse_sets(a.sets)
+    try:
+        extra = case.parse_sets(a.sets)
+    except InputError as e:
+        ap.error(str(e))
     rows = []
     for res in a.values:
         r = case.run(overwrite=True, out=os.path.join(a.out, f"{a.case}_r{res}"), device=a.device, resolution=res,
