@@ -10,8 +10,8 @@ Each row is one run of the case with its defaults (runs/pierazzo_resolution/v<V>
 parameters of --set NAME=VALUE (repeatable); --markdown writes the table (append the machine with --machine).
 --variants: the issue's remedies for a shock peak that smoothing flattens, one at a time and together, each at
 every resolution and speed: a lower h/dx (h_factor 1.0 instead of the cubic kernel's 1.2), a sharper kernel
-(Wendland C2 at its default h/dx, and at the cubic's h = 1.2 dx, i.e. the same support), a weaker artificial viscosity (alpha 0.5, beta 1.0: Monaghan 1992's
-range); the table's "variant" column names them.  (No Riemann-solver or limiter viscosity exists in warpsph.)
+(Wendland C2 at its default h/dx, and at the cubic's h = 1.2 dx, i.e. the same support), a weaker artificial
+viscosity (alpha 0.5, beta 1.0: Monaghan 1992's range); the table's "variant" column names them.  (No Riemann-solver or limiter viscosity exists in warpsph.)
 """
 import argparse
 import os
