@@ -11,7 +11,7 @@
 # kt80:    kt_impact --resolution 80 (fp64) without and with reordering, then the profile of the final
 #          checkpoint (the post-impact order) as run, shuffled and reordered;
 # cudatest [K]: the CUDA suite but tests/test_gpu_validation.py (with K: only the tests that pytest -k K selects);
-# validation [K]: tests/test_gpu_validation.py, the issues' checks at their GPU resolutions (estimated ~7 min on an H100);
+# validation [K]: tests/test_gpu_validation.py, the issues' checks at their GPU resolutions (400 s on an H200, 2026-12-24);
 # pierazzo: the Pierazzo et al. 2008 resolution study 10 / 20 / 40 at 5 and 20 km/s (benchmarks/pierazzo_resolution.py);
 # pvariants: the Pierazzo trade study (benchmarks/pierazzo_resolution.py --variants) at 10 / 20 / 40;
 # nakamura [RES...]: the Nakamura & Fujiwara 1991 shot in 3D at resolutions 32 48 (the fragment slope);

@@ -1,6 +1,7 @@
 """The issues' checks at the resolutions the issues name, where those need a GPU (marker `cuda`).
 
-    python -m pytest -m cuda -q tests/test_gpu_validation.py    (estimated ~7 min on one H100 from the runs' timings)
+    python -m pytest -m cuda -q tests/test_gpu_validation.py    (400 s on one H200, 2026-12-24: 1 passed, 6 xfailed;
+                                                                 benchmarks/results/gpu_validation_h200.txt)
 
 Each check here is the one its issue states, at the issue's resolution; the CPU suite keeps the cheaper
 checks of the same models (tests/test_kt_oblique.py, tests/test_axisymmetric.py, tests/test_pierazzo2008.py).
@@ -123,11 +124,11 @@ def nf48(tmp_path_factory):
 @pytest.mark.slow
 @pytest.mark.parametrize("metric, reference", [
     pytest.param("largest_fragment_fraction", 0.31, marks=pytest.mark.xfail(strict=True, reason=(
-        "measured 0.435 at 48 (one H100 and the 2-core CPU, identical to 17 digits; 0.383 / 0.370 / 0.385 at "
+        "measured 0.435 at 48 (one H100, one H200 and the 2-core CPU, identical to 17 digits; 0.383 / 0.370 / 0.385 at "
         "16 / 20 / 32): +40 %, the largest fragment grows with resolution"))),
     pytest.param("fragment_slope", 0.6, marks=pytest.mark.xfail(strict=True, reason=(
         "measured 0.409 over 1e-5 .. 5e-4 M_t at 48 (85 fragments of 5-230 particles) on the 2-core CPU, -32 %; "
-        "the H100 run of the scene matched that run in every summary metric"))),
+        "the H100 run of the scene and this test on an H200 (0.4091) match that run"))),
 ])
 def test_nakamura_fujiwara_at_48(nf48, metric, reference):
     """Within 30 % of the experiment (Nakamura & Fujiwara 1991; tolerance as in tests/test_fracture.py)."""
