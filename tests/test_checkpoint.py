@@ -53,6 +53,11 @@ def test_checkpoint_layout_plain_h5py(bar_run):
         assert x.shape == (bar_run.sim.n, 3)
         assert f["state/t"][0] == pytest.approx(f.attrs["time"])
         assert "kinetic_energy" in f["history"]
+        # F/x is stored as on the device, relative to the internal origin (the centre of the initial bounding
+        # box); with the position_origin attribute a reader gets the positions the run's final snapshot gives
+        origin = f.attrs["position_origin"]
+        assert origin.shape == (3,) and origin[1] != 0.0
+        np.testing.assert_array_equal(x + origin, bar_run.snapshot["x"])
 
 
 def test_atomic_write_keeps_previous_checkpoint(bar_run, tmp_path, monkeypatch):

@@ -4,8 +4,11 @@ with plain h5py.  Layout (all SI; attributes on the root unless said):
     /                 attrs: format = "warpsph-checkpoint", format_version, version (warpsph),
                       case, step, time, dt, dt_floor, precision, geometry, integrator, device,
                       n_particles, output_index (last output written), created (ISO time),
-                      parameters (JSON), physics (JSON), scene (JSON), units (JSON)
-    /state/...        every device array by name: F/x (n, 3) positions [m], F/v [m/s], F/rho [kg/m^3],
+                      parameters (JSON), physics (JSON), scene (JSON), units (JSON),
+                      position_origin (3,) [m]: the solver's internal origin (the centre of the initial
+                      bounding box, r = 0 kept on the axis); F/x + position_origin are the positions
+    /state/...        every device array by name: F/x (n, 3) positions [m] relative to position_origin
+                      (as on the device: fp32 keeps its resolution far from the origin), F/v [m/s], F/rho [kg/m^3],
                       F/u [J/kg], F/S (n, 3, 3) deviatoric stress [Pa], F/eps_p, rates Rt/*, work
                       arrays Wk/* (pressure P [Pa], sound speed cs [m/s], ...), integrator scratch (H/*
                       or Y0/*, K/*), m (mass: kg, kg/m plane, kg/rad axisymmetric), mat, grp, body,
@@ -83,6 +86,7 @@ def write_checkpoint(path, sim, case, parameters=None, history=(), frames=(), ou
             a["physics"] = json.dumps(asdict(sim.physics), default=str)
             a["scene"] = _scene_json(sim.scene)
             a["units"] = json.dumps(UNITS)
+            a["position_origin"] = np.asarray(sim.origin, dtype=float)
             st = f.create_group("state")
             for k, v in arrays.items():
                 _dataset(st, k, v)
