@@ -9,7 +9,7 @@ with plain h5py.  Layout (all SI; attributes on the root unless said):
                       bounding box, r = 0 kept on the axis); F/x + position_origin are the positions
     /state/...        every device array by name: F/x (n, 3) positions [m] relative to position_origin
                       (as on the device: fp32 keeps its resolution far from the origin), F/v [m/s], F/rho [kg/m^3],
-                      F/u [J/kg], F/S (n, 3, 3) deviatoric stress [Pa], F/eps_p, rates Rt/*, work
+                      F/u [J/kg], F/S (n, 6) deviatoric stress [Pa] (xx, yy, zz, xy, xz, yz), F/eps_p, rates Rt/*, work
                       arrays Wk/* (pressure P [Pa], sound speed cs [m/s], ...), integrator scratch (H/*
                       or Y0/*, K/*), m (mass: kg, kg/m plane, kg/rad axisymmetric), mat, grp, body,
                       and the 1-element scalars t, dt, t_stop, dt_min, steps, flags.  Per-particle
