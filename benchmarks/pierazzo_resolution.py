@@ -1,6 +1,7 @@
 """Resolution study of the Pierazzo et al. 2008 benchmark (case pierazzo2008): P_CC (the contact region's mean
-axis peak), n (the decay exponent over 4-10 a), the peak at 8 a, the largest axis peak pressure and the wall time at 10 / 20 / 40 particles per projectile radius and 5 / 20 km/s, with the
-Richardson estimate (benchmarks/resolution_study.py) and the codes' mean +- sd.
+axis peak), n (the decay exponent over 4-10 a), the peak at 8 a, the largest axis peak pressure and the wall
+time at 10 / 20 / 40 particles per projectile radius and 5 / 20 km/s, with the Richardson estimate
+(benchmarks/resolution_study.py) and the codes' mean +- sd.
 
     python benchmarks/pierazzo_resolution.py --resolutions 10 20 --velocities 5000 20000          # CPU
     python benchmarks/pierazzo_resolution.py --resolutions 10 20 40 --device cuda:0 --json r.json   # GPU
@@ -11,7 +12,8 @@ parameters of --set NAME=VALUE (repeatable); --markdown writes the table (append
 --variants: the issue's remedies for a shock peak that smoothing flattens, one at a time and together, each at
 every resolution and speed: a lower h/dx (h_factor 1.0 instead of the cubic kernel's 1.2), a sharper kernel
 (Wendland C2 at its default h/dx, and at the cubic's h = 1.2 dx, i.e. the same support), a weaker artificial
-viscosity (alpha 0.5, beta 1.0: Monaghan 1992's range); the table's "variant" column names them.  (No Riemann-solver or limiter viscosity exists in warpsph.)
+viscosity (alpha 0.5, beta 1.0: Monaghan 1992's range); the table's "variant" column names them.  (No
+Riemann-solver or limiter viscosity exists in warpsph.)
 """
 import argparse
 import os
