@@ -169,10 +169,6 @@ def build_passes(spec: Spec):
     visc_pair = ax.viscosity_rz3d_pair if visc3d else T.monaghan_viscosity
     wf, dwf = kern.f, kern.df
 
-    @wp.func
-    def half_sym(Lg: mat33):
-        return real(0.5) * (Lg + wp.transpose(Lg))
-
     # Pairs of particles in different contact groups, and pairs with an image behind a rigid wall, count
     # only while pressing (terms.pressing); a separating pair under tension is dropped from every sum of
     # both passes alike, so pair-wise conservation is kept and bodies can separate.
@@ -262,10 +258,10 @@ def build_passes(spec: Spec):
                                     rho_sum += T.density_term(mu_j, wf(q), C.wnorm)
                                 if wp.static(consistent):
                                     kvec += ax.grad_r_pair(mu_j, weight(image_point(xj, mask, C)), wi, gw)
-                                # unweighted in every geometry: a (w_j/w_i)-weighted gradient would make the
-                                # axisymmetric deviatoric work exactly compatible, but its signed axis-ghost
-                                # weights made axis particles drift and cost energy (Taylor bar, 40 across:
-                                # energy error 1.2 % weighted, 0.04 % unweighted)
+                                # unweighted in every geometry (the continuity equation, the limiter, the stress
+                                # rate within h of the axis); weighted with the axis images' signed weights too
+                                # it made axis particles drift and cost energy (Taylor bar, 40 across: energy
+                                # error 1.2 % weighted, 0.04 % unweighted)
                                 Lsum += T.velocity_gradient_term(mu_j, vi, vj, gw)
                                 if wp.static(corrected):
                                     Msum += cg.correction_pair(mu_j, rij, gw)
@@ -308,19 +304,28 @@ def build_passes(spec: Spec):
             if wp.static(spec.porous):
                 G = G / porous_distension(F.r[ALPHA, i], matp, mid)   # deviatoric stress S_s / alpha
             eps_dot, spin = strain_rate_and_spin(Lg)
+            if wp.static(axisym and not corrected):
+                # the work-conjugate gradient of pass 2's radius-weighted stress force: real and wall pairs
+                # weighted by w_j/w_i, axis images plain; the hoop rate with the hoop force's grad r
+                Lw = Lreal / rho
+                Lw[2, 2] = hoop_rate(xi, vi, ax.hoop_grad_r(xi, kvec / rho, C.support))
+                eps_w, spin_w = strain_rate_and_spin(Lw)
+                if wp.static(not consistent):
+                    if xi[0] > real(0.5) * C.support:
+                        # beyond the axis column S moves with L_w too, so that the work booked to u_i is the
+                        # elastic energy stored in S_i (with the plain gradient the bar's elastic part fell to
+                        # u ~ -1e4 J/kg; within h, where the weights w_j/w_i reach 3, the plain gradient is the
+                        # accurate one: docs/axisymmetric.md section 15)
+                        eps_dot = eps_w
+                        spin = spin_w
+            else:
+                eps_w = eps_dot
             if G > zero:
                 Rt.dS[i] = mat_sym(hooke_jaumann(eps_dot, spin, Si, G))
             else:
                 Rt.dS[i] = mat_sym(mat33())
-            # deviatoric work (1/rho) S : eps_dot (thesis eq. 3-[28]); in axisymmetric geometry with the
-            # radius-weighted gradient of real pairs (exactly compatible) and the plain one of axis images
-            if wp.static(axisym and not corrected):
-                Lw = Lreal / rho
-                # the hoop rate with the grad r of the hoop force, so that the hoop force's work is exact
-                Lw[2, 2] = hoop_rate(xi, vi, ax.hoop_grad_r(xi, kvec / rho, C.support))
-                du = wp.ddot(Si, half_sym(Lw)) / rho
-            else:
-                du = wp.ddot(Si, eps_dot) / rho
+            # deviatoric work (1/rho) S : eps_w (thesis eq. 3-[28]), the exact work of pass 2's stress force
+            du = wp.ddot(Si, eps_w) / rho
             if wp.static(spec.fracture):
                 # the deviatoric stress carried by damaged material (kernels/fracture.py)
                 du = du * damaged_deviator_factor(tensile_damage(F.r[DMG, i]), deviator_damage(matp, mid))

@@ -397,7 +397,9 @@ def speed_scenario(v):
     regime = {1.0: "elastic", 1e2: "plastic", 5e3: "K/T speed", 3e4: "vaporising"}[v]
     known = {}
     if v == 1.0:
-        known = {MOMENTUM_CHECK: AXIS_MOMENTUM.format("4.1e-2"), U_CHECK: AXIS_U.format("u_min = -0.52 e0 at r = 0.5 dx")}
+        # u >= 0 holds since the stress moves with its force's conjugate gradient (docs/axisymmetric.md section 15;
+        # before: u_min = -0.52 e0 at r = 0.5 dx)
+        known = {MOMENTUM_CHECK: AXIS_MOMENTUM.format("4.1e-2")}
     return Scenario(f"speed_{v:g}", "impact speed",
                     f"{regime}: basalt sphere R = {KT_R:g} m at {v:g} m/s into basalt (axisym., Tillotson + Collins, "
                     f"{KT_RES}/R, t = {t_end:.3g} s)", run, "ran", checks, known,
@@ -424,14 +426,15 @@ def density_scenario(ratio, v):
         return execute(key, out, impact_scene(imp, tgt, v), t_end=t_end)
 
     what = "iron into ice-like" if ratio == "10:1" else "ice-like into iron"
-    expect = {("10:1", 1e3): "ran", ("1:10", 1e3): "guard:energy", ("10:1", 5e3): "guard:density",
+    # 10:1 at 1 km/s ran to the end with u_min = -5.3 e0 at r = 2.6 dx and an axial momentum error of 4.1e-2 until the
+    # stress moved with its force's conjugate gradient (docs/axisymmetric.md section 15); now u stays above -0.068 e0
+    # until the ice's Tillotson sound speed turns imaginary at t = 0.64 s
+    expect = {("10:1", 1e3): "guard:sound_speed", ("1:10", 1e3): "guard:energy", ("10:1", 5e3): "guard:density",
               ("1:10", 5e3): "guard:density"}[(ratio, v)]
-    known = {U_CHECK: {("10:1", 1e3): PAIR_U.format(HYPO, "u_min = -5.3 e0 at r = 2.6 dx"),
+    known = {U_CHECK: {("10:1", 1e3): PAIR_U.format(HYPO, "u_min = -0.068 e0 before the guard"),
                        ("1:10", 1e3): AXIS_U.format("u_min = -23 e0 at r = 0.54 dx"),
                        ("10:1", 5e3): AXIS_U.format("u_min = -0.18 e0 at r = 0.54 dx"),
                        ("1:10", 5e3): AXIS_U.format("u_min = -14 e0 at r = 0.57 dx")}[(ratio, v)]}
-    if (ratio, v) == ("10:1", 1e3):
-        known[MOMENTUM_CHECK] = AXIS_MOMENTUM.format("4.1e-2")
     return Scenario(key, "density ratio",
                     f"{ratio}: {what} (7850 / 785 kg/m^3), R = {KT_R:g} m at {v:g} m/s (axisym., t = {t_end:.3g} s)",
                     run, expect, known=known,
@@ -585,7 +588,10 @@ def strength_scenarios():
                         metric=lambda o: f"L/L0 {o.metrics.get('length_ratio', float('nan')):.3f}"))
     out.append(Scenario("yield_1e11", "strength limits", "iron_bar case, yield stress Y0 = 1e11 Pa (elastic limit)",
                         bar_case("yield_1e11", 1e11), "ran", yhuge_checks,
-                        {U_CHECK: AXIS_U.format("u_min = -0.044 e0 at r = 1.5 dx")},
+                        # u >= 0 since the stress moves with its force's conjugate gradient (docs/axisymmetric.md
+                        # section 15; before u_min = -0.044 e0 at r = 1.5 dx and L/L0 1.0092)
+                        {"length kept (|L/L0 - 1| < 1 %)": "the elastic bar rings after the rebound; measured L/L0 "
+                                                           "1.0103 at 40 us (docs/axisymmetric.md section 15)"},
                         metric=lambda o: f"v_y {o.metrics.get('vy', float('nan')):.0f} m/s after rebound"))
 
     def fluid_run(o_dir):

@@ -57,6 +57,36 @@ def test_hoop_rate_has_the_in_plane_normalisation():
     assert np.max(np.abs(dS[:, 0, 0] - dS[:, 2, 2])) < 1e-10 * scale
 
 
+def test_deviatoric_work_is_the_stored_elastic_energy():
+    """Cause of the negative internal energy in the bar's elastic part (docs/axisymmetric.md section 15).  The work
+    S:L/rho booked to u_i (the exact work of pass 2's radius-weighted stress force) must be the rate of the elastic
+    energy that the stress update stores, S:(dS/dt)/(2 G rho) (Hooke's law with the Jaumann rate: the rotation
+    terms do no work, S being traceless).  Random stress, a non-linear velocity field, P = 0 and no viscosity, so
+    that du/dt is that work alone: equal to round-off at every particle beyond the axis column (r > h)."""
+    a = 1e3
+    rng = np.random.default_rng(3)
+
+    def init(arr, scene):
+        r, z = arr["x"][:, 0], arr["x"][:, 1]
+        arr["v"][:, 0] = a * r * z * z          # even in z (mirror at z = 0), odd in r (axis)
+        arr["v"][:, 1] = a * r * r * z
+        S = 1e8 * rng.standard_normal((len(r), 3, 3))
+        S = 0.5 * (S + S.transpose(0, 2, 1))
+        S[:, 0, 2] = S[:, 2, 0] = S[:, 1, 2] = S[:, 2, 1] = 0.0
+        S -= np.trace(S, axis1=1, axis2=2)[:, None, None] / 3 * np.eye(3)
+        arr["S"][:] = S
+    ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0)
+    sim, x, o = lattice("axisymmetric", init, physics=ph)
+    snap = sim.snapshot()
+    assert np.all(snap["P"] == 0.0)
+    S, dS, rho = snap["S"], o["dS"], snap["rho"]
+    stored = np.einsum("nij,nij->n", S, dS) / (2 * MAT.shear_modulus * rho)
+    beyond = x[:, 0] > 1.2 * DX                 # h = 1.2 dx
+    scale = np.abs(o["du"]).max()
+    assert scale > 0
+    assert np.abs(o["du"] - stored)[beyond].max() < 1e-10 * scale
+
+
 def test_uniform_pressure_is_balanced_to_round_off_away_from_the_axis():
     """With the hoop force normalised like the pair sums (g = k_r), the radial pressure part of pair sum
     + hoop force is algebraically the plane SPH pressure force (kernels/axisym.py): a uniformly
@@ -370,7 +400,6 @@ def _stability_scenes():
 
 
 GAPS = {  # measured with the default (exact) hoop terms; in brackets with hoop_terms="consistent"
-    "bar": "u_min -20 J/kg near the axis, drift 0.059 dx (consistent: u_min -2.8e4 J/kg at a foot rim particle)",
     "impact_100": "negative u near the axis with the exact hoop terms (consistent: passes)",
     "impact_5000": "axis drift 0.32 dx (consistent: 0.33 dx); u_min >= 0",
 }

@@ -50,9 +50,10 @@ def oblique(tmp_path_factory):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="measured at resolution 16 (H200 and H100, benchmarks/results/kt_oblique.md): "
-                   "round (along/across 1.000), D_tc +8.4 % and crater mass +26 % against (r, z) in the same 2.5 L x 2 L "
-                   "block; unconfined (6 L x 6 L, resolution 12) D_tc +11.8 %: bounded by the (r, z) formulation "
-                   "(issue 10, docs/axisymmetric.md sections 8 and 11)")
+                   "round (along/across 1.000), D_tc +12.0 % and crater mass +32 % against (r, z) in the same 2.5 L x 2 L "
+                   "block (73.1 against 65.3 km; +8.4 % and +26 % before the (r, z) stress rate of docs/axisymmetric.md "
+                   "section 15); unconfined (6 L x 6 L, resolution 12) D_tc +15.1 % (+11.8 % before): bounded by the "
+                   "(r, z) formulation (issue 10, docs/axisymmetric.md sections 8, 11 and 15)")
 def test_vertical_3d_against_axisymmetric_at_16(oblique, tmp_path_factory):
     m3 = oblique(90)
     from warpsph.cases.kt_impact import TARGET_3D

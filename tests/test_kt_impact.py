@@ -150,9 +150,9 @@ def test_modern_ejecta_mass_above_1kms(modern):
 
 @pytest.mark.xdist_group("kt_modern")
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured: 5 of 6 rings from 2 to 20 crater radii within a factor 3 of "
-                   "eq. 47; the outermost (550-790 km) has 0.32 of it (few landings: 306 records in all)")
 def test_modern_deposit_against_eq47(modern):
+    """Every ring from 2 to 20 crater radii within a factor 3 of eq. 47 (before the (r, z) stress rate of
+    docs/axisymmetric.md section 15: 5 of 6, the outermost, 550-790 km, at 0.32 of it with few landings)."""
     m = modern.summary["metrics"]
     assert m["deposit_rings_within_factor3_eq47"] == 6
 
