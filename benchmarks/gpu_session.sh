@@ -24,6 +24,7 @@
 # collins [restart]: the Collins et al. 2020 preset (kt_impact --set preset=collins2020) at resolution 8, as unconfined.
 # collins_blocks [RES]: the preset at resolution RES (6) in its own 200 x 100 x 80 km block and unconfined (half-width and
 #          depth 170 km, 1.9 pi-scaling diameters), each stopped at 260 s of wall time.
+# rz [kt]: the CUDA suite, [kt_impact (r, z) at 80,] the (r, z) bar at 80 / 160 / 320 across (benchmarks/bar_study.py).
 # limiter: the limited viscosity (--set av_limiter=van_leer) in 3D: iron_bar at 40 and 80 across, kt_impact vertical at 16.
 # Everything lands under $OUT; the last lines printed are the tables.  (The calls of 2026-12-15 and their
 # results: benchmarks/results/gpu_issue14_h100.md.)
@@ -46,11 +47,15 @@ profile() {   # profile_step.py with a label: profile LABEL TIMEOUT ARGS...
   grep -A12 "^| geometry | precision | N | order | state arrays" "$OUT/profile_$label.log" | head -14
 }
 
+cuda_suite() {   # the CUDA suite without tests/test_gpu_validation.py, optionally only what -k $1 selects (168 s on one H200, 2026-12-24)
+  timeout 240 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs ${1:+-k "$1"} \
+    --ignore tests/test_gpu_validation.py tests/ > "$OUT/pytest_cuda.txt" 2>&1
+  echo "pytest rc=$?"; tail -4 "$OUT/pytest_cuda.txt"
+}
+
 case $stage in
   final)
-    timeout 170 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs --ignore tests/test_gpu_validation.py tests/ \
-      > "$OUT/pytest_cuda.txt" 2>&1
-    tail -2 "$OUT/pytest_cuda.txt"
+    cuda_suite
     profile plane 150 --geometry plane --precision fp32 --sizes 1e5 1e6 4e6 1e7 --repeats 3 --guard-backup host
     profile 3d 110 --geometry 3d --precision fp32 --sizes 1e6 8e6 --orders lattice shuffled reordered --repeats 3 --guard-backup host
     timeout 150 python3 benchmarks/gpu_compare.py --before benchmarks/out/before --device cuda:0 --out "$OUT/cmp" \
@@ -58,9 +63,7 @@ case $stage in
     tail -5 "$OUT/cmp.log"
     ;;
   cudatest) # the CUDA suite without the validation runs, or the part of it that -k ${2} selects
-    timeout 170 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs ${2:+-k "$2"} \
-      --ignore tests/test_gpu_validation.py tests/ > "$OUT/pytest_cuda.txt" 2>&1
-    echo "pytest rc=$?"; tail -4 "$OUT/pytest_cuda.txt"
+    cuda_suite "${2:-}"
     ;;
   validation) # the issues' checks at their GPU resolutions (tests/test_gpu_validation.py), or the part -k ${2} selects
     timeout 580 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rxXs -s ${2:+-k "$2"} \
@@ -91,9 +94,7 @@ case $stage in
     done
     ;;
   mini)     # what fits a short device budget: the CUDA suite and the plane fp32 profile with memory
-    timeout 170 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs --ignore tests/test_gpu_validation.py tests/ \
-      > "$OUT/pytest_cuda.txt" 2>&1
-    tail -2 "$OUT/pytest_cuda.txt"
+    cuda_suite
     profile plane 120 --geometry plane --precision fp32 --sizes 1e5 4e6 1e7 --orders lattice reordered --repeats 3 --guard-backup host
     ;;
   largest)
@@ -159,6 +160,17 @@ case $stage in
       cp /tmp/c20_${B}_r$R/ejecta_azimuth.csv "$OUT/c20_${B}_r${R}_ejecta_azimuth.csv" 2>/dev/null
     done
     ;;
+  rz)  # issue 10 section 15 (the work-conjugate stress rate in (r, z)): the CUDA suite, [kt_impact at 80,] the bar 80-320 across
+    cuda_suite
+    if [ "${2:-}" = kt ]; then
+      timeout 200 python3 -m warpsph.cases kt_impact --device cuda:0 --resolution 80 --no-frames --quiet \
+        --out /tmp/kt80_rz --overwrite > "$OUT/kt80_rz.log" 2>&1
+      echo "kt 80 rc=$?"; grep "^kt_impact:" "$OUT/kt80_rz.log"; cp /tmp/kt80_rz/summary.json "$OUT/kt80_rz_summary.json"
+    fi
+    timeout 170 python3 benchmarks/bar_study.py --device cuda:0 --resolutions 80 160 320 \
+      --variant default: --variant limiter:av_limiter=van_leer --out "$OUT/bar_rz.jsonl" > "$OUT/bar_rz.log" 2>&1
+    echo "bar rc=$?"; cut -c1-220 "$OUT/bar_rz.jsonl"
+    ;;
   limiter)  # the limited viscosity (av_limiter=van_leer) in 3D: the vertical kt_impact at 16, the bar at 40 and 80 across
     timeout 200 python3 -m warpsph.cases kt_impact --device cuda:0 --set geometry=3d --set av_limiter=van_leer \
       --resolution 16 --no-frames --quiet --out /tmp/ktlim3d --overwrite > "$OUT/ktlim3d_16.log" 2>&1
@@ -170,6 +182,6 @@ case $stage in
     done
     ;;
   *)
-    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins)"; exit 2
+    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, limiter)"; exit 2
     ;;
 esac

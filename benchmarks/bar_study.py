@@ -1,0 +1,76 @@
+"""The Taylor bar (iron_bar) at several resolutions and variants: footprint, length, the lowest specific
+internal energy and where it sits, the energy error (issue 10; docs/axisymmetric.md sections 14-15).
+
+    python benchmarks/bar_study.py --device cpu --resolutions 10 20 40 [--set av_limiter=van_leer ...]
+        [--variant NAME:key=value,key=value ...] [--out rows.jsonl]
+
+One JSON row per run on stdout (and appended to --out).  Each variant is the case's defaults plus --set plus
+its own key=value pairs; the default variant list is the case's defaults alone.
+"""
+import argparse
+import json
+import platform
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+import warpsph.cases as cases
+
+
+def parse_sets(items):
+    out = {}
+    for it in items:
+        k, _, v = it.partition("=")
+        out[k] = v
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--device", default="cpu")
+    ap.add_argument("--resolutions", type=int, nargs="+", default=[10, 20, 40])
+    ap.add_argument("--set", dest="sets", action="append", default=[], help="key=value for every run")
+    ap.add_argument("--variant", action="append", default=[], help="NAME:key=value,key=value")
+    ap.add_argument("--out", help="append the rows to this jsonl file")
+    ap.add_argument("--machine", default=None, help="label of the machine in the rows")
+    a = ap.parse_args(argv)
+    common = parse_sets(a.sets)
+    variants = [("default", {})]
+    if a.variant:
+        variants = []
+        for spec in a.variant:
+            name, _, kv = spec.partition(":")
+            variants.append((name, parse_sets([s for s in kv.split(",") if s])))
+    case = cases.get("iron_bar")
+    for res in a.resolutions:
+        for name, extra in variants:
+            sets = dict(common, **extra)
+            t0 = time.time()
+            with tempfile.TemporaryDirectory(prefix="bar_study_") as out:
+                r = case.run(out=out, device=a.device, resolution=res, write_frames=False, **sets)
+            s, snap = r.summary, r.snapshot
+            m = s.get("metrics", {})
+            u, x = snap["u"], snap["x"]
+            dx = s["dx"]
+            k = int(np.argmin(u))
+            row = {"variant": name, "geometry": s["geometry"], "res": res, "sets": sets,
+                   "footprint_ratio": m.get("footprint_ratio"), "length_ratio": m.get("length_ratio"),
+                   "u_min_end": float(u.min()), "u_max_end": float(u.max()),
+                   "fraction_u_below_minus_1": float((u < -1.0).mean()),
+                   "u_min_at_dx": [round(float(c) / dx, 2) for c in x[k][:3]],
+                   "energy_error": s.get("energy_error"), "status": s.get("status"), "steps": s.get("steps"),
+                   "n_particles": s.get("n_particles"), "wall_s": round(time.time() - t0, 1),
+                   "device_name": s.get("device_name"), "git_commit": s.get("git_commit"),
+                   "machine": a.machine or f"{s.get('device_name')} ({platform.node()})"}
+            line = json.dumps(row)
+            print(line, flush=True)
+            if a.out:
+                with open(a.out, "a") as f:
+                    f.write(line + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
