@@ -98,12 +98,19 @@ KT_R, KT_RES = 500.0, 4            # impactor radius [m], particles per radius (
 BAR_L0, BAR_D0, BAR_RES, BAR_U = 2.54e-2, 0.76e-2, 8, 200.0
 
 
-def impact_scene(impactor, target, v, R=KT_R, res=KT_RES, precision="fp64"):
+def impact_scene(impactor, target, v, R=KT_R, res=KT_RES, precision="fp64", geometry="axisymmetric"):
     """kt_impact-like: an axisymmetric sphere of radius R onto a cylinder (radius and depth 3 R), no
     gravity, no walls (so axial momentum is measurable), the bodies in separate contact groups and
-    touching (adjacent lattice rows) at t = 0."""
+    touching (adjacent lattice rows) at t = 0.  `geometry="3d"`: the same impact on a quarter of a 3 R x 3 R x 3 R
+    block (mirrors x = 0 and y = 0), the 3D reference of the axisymmetric scene."""
     dx = R / res
-    sc = ws.Scene(geometry="axisymmetric", dx=dx, name="impact", physics=ws.Physics(precision=precision))
+    sc = ws.Scene(geometry=geometry, dx=dx, name="impact", physics=ws.Physics(precision=precision))
+    if geometry == "3d":
+        sc.add_body(ws.Box((0.0, 0.0, -3 * R), (3 * R, 3 * R, 0.0)), target, name="target")
+        sc.add_body(ws.Sphere((0.0, 0.0, R), R), impactor, velocity=(0.0, 0.0, -v), name="impactor")
+        sc.add_boundary(ws.Mirror("x", 0.0))
+        sc.add_boundary(ws.Mirror("y", 0.0))
+        return sc
     sc.add_body(ws.Rectangle(0.0, 3 * R, -3 * R, 0.0), target, name="target")
     sc.add_body(ws.Disc((0.0, R), R), impactor, velocity=(0.0, -v, 0.0), name="impactor")
     return sc

@@ -372,20 +372,41 @@ def test_matched_fluid_cylinder_spreads_like_3d_at_20_across(tmp_path):
 
 
 # ---- axis and internal energy in the axisymmetric stability scenes -------------------------------
+def _first_two_columns(x0, body, dx):
+    """The lattice's first column (r0 = dx/2: the particles next to the axis) and, for each of them, the
+    second-column particle (r0 = 3 dx / 2) of the same body and initial row (-1 where the row has none)."""
+    col1 = np.where(x0[:, 0] < 0.6 * dx)[0]
+    col2 = np.where(np.abs(x0[:, 0] - 1.5 * dx) < 0.1 * dx)[0]
+    mate = np.full(len(col1), -1)
+    for k, i in enumerate(col1):
+        j = col2[(body[col2] == body[i]) & (np.abs(x0[col2, 1] - x0[i, 1]) < 1e-6 * dx)]
+        if len(j):
+            mate[k] = j[0]
+    return col1, mate
+
+
 def _axis_and_energy(scene, t_end, frames=8):
+    """Over the run: the first column's largest mean drift |<r - r0>| / dx, the same drift measured against the
+    flow, |<r - r0 (r2 / r2_0)>| / dx with the radial stretch r2 / r2_0 of the second-column particle of the same
+    row (near the axis v_r = a(z, t) r + O(r^3), so the continuum moves both columns by the same stretch), the
+    lowest u and the largest |u|."""
     sim = Simulation(scene, "cpu")
     dx = scene.dx
-    x0 = sim.snapshot()["x"]
-    axis = x0[:, 0] < 0.6 * dx
-    r0 = x0[axis, 0].mean()
-    drift, umin, uscale = 0.0, np.inf, 0.0
+    s0 = sim.snapshot()
+    x0 = s0["x"]
+    col1, mate = _first_two_columns(x0, s0["body"], dx)
+    has = mate >= 0
+    drift, flow, umin, uscale = 0.0, 0.0, np.inf, 0.0
     for t in np.linspace(t_end / frames, t_end, frames):
         sim.advance_to(t)
         s = sim.snapshot()
-        drift = max(drift, abs(s["x"][axis, 0].mean() - r0) / dx)
+        r = s["x"][:, 0]
+        drift = max(drift, abs((r[col1] - x0[col1, 0]).mean()) / dx)
+        follow = x0[col1[has], 0] * r[mate[has]] / x0[mate[has], 0]
+        flow = max(flow, abs((r[col1[has]] - follow).mean()) / dx)
         umin = min(umin, s["u"].min())
         uscale = max(uscale, np.abs(s["u"]).max())
-    return drift, umin, uscale
+    return drift, flow, umin, uscale
 
 
 def _stability_scenes():
@@ -400,23 +421,56 @@ def _stability_scenes():
 
 
 GAPS = {  # measured with the default (exact) hoop terms; in brackets with hoop_terms="consistent"
-    "impact_100": "negative u near the axis with the exact hoop terms (consistent: passes)",
-    "impact_5000": "axis drift 0.32 dx (consistent: 0.33 dx); u_min >= 0",
+    "impact_100": ("u_min -4.68 J/kg (round-off bound 1e-5 J/kg) at r = 1.5 dx, 7.5 dx deep: the pair-symmetric pressure-work "
+                   "split (consistent: passes; pair_energy=own: passes here, worse in three other catalogue scenes, "
+                   "docs/axisymmetric.md section 16)"),
 }
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("key", [pytest.param(k, marks=[pytest.mark.xfail(reason=GAPS[k], strict=True)] if k in GAPS
                                               else []) for k in ("bar", "impact_100", "impact_5000")])
-def test_axis_column_stays_and_internal_energy_stays_positive(key):
-    """Axisymmetric scenes of the stability catalogue (tests/stability_scenarios.py), default physics: the
-    axis column's mean r stays within 0.25 dx of its start; no particle ends with negative specific internal energy beyond round-off (1e-9 of the
-    largest |u| of the run)."""
+def test_axis_column_follows_the_flow_and_internal_energy_stays_positive(key):
+    """Axisymmetric scenes of the stability catalogue (tests/stability_scenarios.py), default physics: the axis
+    column stays on the axis, its mean r within 0.25 dx (the issue's bound) of where the flow carries it (the
+    radial stretch of the second column, `_axis_and_energy`; in the bar and the 100 m/s impact the flow hardly
+    stretches the axis region and this is the drift from the start, 0.058 / 0.008 dx, but the 5 km/s impact
+    stretches it radially by ~1.6x: there the first column's mean r moves 0.317 dx from its start while following
+    the flow, as in 3D, test below); no particle ends with negative specific internal energy beyond round-off (1e-9
+    of the largest |u| of the run)."""
     scene, t_end = _stability_scenes()[key]
-    drift, umin, uscale = _axis_and_energy(scene, t_end)
-    print(key, "axis drift/dx", drift, "u_min", umin, "max|u|", uscale)
-    assert drift < 0.25
+    drift, flow, umin, uscale = _axis_and_energy(scene, t_end)
+    print(key, "axis drift/dx", drift, "against the flow", flow, "u_min", umin, "max|u|", uscale)
+    assert flow < 0.25
     assert umin > -1e-9 * uscale
+
+
+@pytest.mark.slow
+def test_axis_column_is_stretched_as_in_3d():
+    """The 5 km/s catalogue impact (4 particles per impactor radius, t = 4 R / v) in (r, z) and in 3D at the same
+    spacing (a quarter block, two mirrors): the radial stretch r / r0 of the particles next to the axis (the first
+    column, r0 = dx/2 in (r, z), r0 = dx/sqrt(2) in 3D) is a property of the flow, so the (r, z) column's mean r must be
+    within 0.25 dx (the issue's bound for the axis column) of r0 times the 3D column's mean stretch.  Measured: (r, z)
+    1.634 and 3D 1.611 (at 8 / 16 per radius: 1.760 / 1.869 and 1.681 / 1.738): 0.012 dx apart, while the
+    mean r moves 0.317 dx from its start in (r, z) and 0.43 dx in 3D."""
+    import stability_scenarios as st
+    from warpsph.materials import tillotson_basalt
+    mat = tillotson_basalt()
+    v = 5e3
+    t_end = st.impact_t_end(v, mat)
+    stretch = {}
+    for geometry in ("axisymmetric", "3d"):
+        scene = st.impact_scene(mat, mat, v, geometry=geometry)
+        sim = Simulation(scene, "cpu")
+        x0 = sim.snapshot()["x"]
+        r0 = x0[:, 0] if geometry == "axisymmetric" else np.hypot(x0[:, 0], x0[:, 1])
+        col1 = r0 < r0.min() + 1e-6 * scene.dx
+        sim.advance_to(t_end)
+        x = sim.snapshot()["x"]
+        r = x[:, 0] if geometry == "axisymmetric" else np.hypot(x[:, 0], x[:, 1])
+        stretch[geometry] = float((r[col1] / r0[col1]).mean())
+    print(stretch)
+    assert abs(stretch["axisymmetric"] - stretch["3d"]) * 0.5 < 0.25
 
 
 # ---- the artificial viscosity in (r, z) against 3D (docs/axisymmetric.md section 8) ----------------------------------

@@ -172,21 +172,18 @@ def test_corrected_bar_footprint_converges(tmp_path):
     assert abs(D[2] / D[1] - 1) < 0.02
 
 
-AXIS_GAPS = {"impact_5000": "axis drift 0.29 dx (standard gradient 0.32 dx); u_min >= 0"}
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("key", [pytest.param(k, marks=[pytest.mark.xfail(reason=AXIS_GAPS[k], strict=True)]
-                                              if k in AXIS_GAPS else []) for k in ("bar", "impact_100", "impact_5000")])
+@pytest.mark.parametrize("key", ["bar", "impact_100", "impact_5000"])
 def test_corrected_axis_column_and_internal_energy(key):
-    """The axisymmetric stability scenes of tests/test_axisymmetric.py with the corrected gradient: axis
-    column within 0.25 dx, no negative internal energy beyond 1e-9 of max |u| (standard gradient: the bar
-    -20 J/kg, impact_100 -7.2 J/kg: both fail there)."""
+    """The axisymmetric stability scenes of tests/test_axisymmetric.py with the corrected gradient: the axis
+    column within 0.25 dx of where the flow carries it (`_axis_and_energy`; from its start the 5 km/s impact's
+    column moves 0.29 dx with the radial stretch), no negative internal energy beyond 1e-9 of max |u| (standard
+    gradient: impact_100 -4.7 J/kg fails there)."""
     from test_axisymmetric import _axis_and_energy, _stability_scenes
     scene, t_end = _stability_scenes()[key]
-    drift, umin, uscale = _axis_and_energy(scene.with_physics(gradient="corrected"), t_end)
-    print(key, "axis drift/dx", drift, "u_min", umin, "max|u|", uscale)
-    assert drift < 0.25
+    drift, flow, umin, uscale = _axis_and_energy(scene.with_physics(gradient="corrected"), t_end)
+    print(key, "axis drift/dx", drift, "against the flow", flow, "u_min", umin, "max|u|", uscale)
+    assert flow < 0.25
     assert umin > -1e-9 * uscale
 
 
