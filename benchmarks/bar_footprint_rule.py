@@ -4,7 +4,7 @@ the same largest radius divided by the bar's diameter D0, and the rim per azimut
 the quarter: largest radius in each); and the lattice's own initial footprint by the rule at several resolutions
 (issue 10; docs/axisymmetric.md section 16.5).
 
-    python benchmarks/bar_footprint_rule.py --resolutions 10 20 [--out rows.jsonl]
+    python benchmarks/bar_footprint_rule.py --resolutions 10 20 [--set yield_stress=0 --set t_end=20e-6] [--out rows.jsonl]
 """
 import argparse
 import json
@@ -23,9 +23,10 @@ def lattice_initial_footprint(across):
     return 2 * (r[r < across / 2].max() + 0.5) / across
 
 
-def run(res, device):
+def run(res, device, sets):
     with tempfile.TemporaryDirectory(prefix="bar_rule_") as out:
-        r = cases.get("iron_bar").run(out=out, device=device, resolution=res, write_frames=False, geometry="3d")
+        r = cases.get("iron_bar").run(out=out, device=device, resolution=res, write_frames=False, geometry="3d",
+                                        **sets)
     s, x = r.summary, r.snapshot["x"]
     dx, D0 = s["dx"], res * s["dx"]
     foot = x[:, 2] < x[:, 2].min() + dx
@@ -35,24 +36,35 @@ def run(res, device):
 
     def ratio(rr):
         return float(2 * (rr + dx / 2) / D0)
-    return {"res": res, "n_particles": len(x), "rule_ratio": s["metrics"]["footprint_ratio"],
+    return {"res": res, "sets": sets, "n_particles": len(x), "rule_ratio": s["metrics"]["footprint_ratio"],
             "rule_initial_over_D0": s["metrics"]["initial_footprint"] / D0,
             "max_over_D0": ratio(sectors.max()), "median_sector_over_D0": ratio(np.median(sectors)),
             "min_sector_over_D0": ratio(sectors.min()), "sector_max_r_dx": [round(v / dx, 2) for v in sectors],
             "length_ratio": s["metrics"]["length_ratio"], "device_name": s.get("device_name")}
 
 
+def value(text):
+    """A --set value as the API takes it: an int, a float, or the string."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--resolutions", type=int, nargs="+", default=[10, 20])
     ap.add_argument("--device", default="cpu")
+    ap.add_argument("--set", dest="sets", action="append", default=[], help="key=value for the case (e.g. yield_stress=0)")
     ap.add_argument("--out", help="append the rows to this jsonl file")
     a = ap.parse_args(argv)
     rows = [{"lattice_initial_footprint_over_D0": {n: round(lattice_initial_footprint(n), 4)
                                                    for n in (10, 20, 40, 80, 160, 320)}}]
     print(json.dumps(rows[0]), flush=True)
     for res in a.resolutions:
-        rows.append(run(res, a.device))
+        rows.append(run(res, a.device, {k: value(v) for k, v in (kv.split("=", 1) for kv in a.sets)}))
         print(json.dumps(rows[-1]), flush=True)
     if a.out:
         with open(a.out, "a") as f:
