@@ -43,16 +43,6 @@ def run(res, device, sets):
             "length_ratio": s["metrics"]["length_ratio"], "device_name": s.get("device_name")}
 
 
-def value(text):
-    """A --set value as the API takes it: an int, a float, or the string."""
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--resolutions", type=int, nargs="+", default=[10, 20])
@@ -64,7 +54,7 @@ def main(argv=None):
                                                    for n in (10, 20, 40, 80, 160, 320)}}]
     print(json.dumps(rows[0]), flush=True)
     for res in a.resolutions:
-        rows.append(run(res, a.device, {k: value(v) for k, v in (kv.split("=", 1) for kv in a.sets)}))
+        rows.append(run(res, a.device, cases.get("iron_bar").parse_sets(a.sets)))
         print(json.dumps(rows[-1]), flush=True)
     if a.out:
         with open(a.out, "a") as f:

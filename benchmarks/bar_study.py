@@ -19,14 +19,6 @@ import numpy as np
 import warpsph.cases as cases
 
 
-def parse_sets(items):
-    out = {}
-    for it in items:
-        k, _, v = it.partition("=")
-        out[k] = v
-    return out
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--device", default="cpu")
@@ -36,14 +28,14 @@ def main(argv=None):
     ap.add_argument("--out", help="append the rows to this jsonl file")
     ap.add_argument("--machine", default=None, help="label of the machine in the rows")
     a = ap.parse_args(argv)
-    common = parse_sets(a.sets)
+    case = cases.get("iron_bar")
+    common = case.parse_sets(a.sets)      # each value parsed and checked by its Param
     variants = [("default", {})]
     if a.variant:
         variants = []
         for spec in a.variant:
             name, _, kv = spec.partition(":")
-            variants.append((name, parse_sets([s for s in kv.split(",") if s])))
-    case = cases.get("iron_bar")
+            variants.append((name, case.parse_sets([s for s in kv.split(",") if s])))
     for res in a.resolutions:
         for name, extra in variants:
             sets = dict(common, **extra)

@@ -116,6 +116,48 @@ def impact_scene(impactor, target, v, R=KT_R, res=KT_RES, precision="fp64", geom
     return sc
 
 
+def radius_from_axis(x, geometry):
+    """Distance of positions x from the symmetry axis: r in (r, z), hypot(x, y) in 3D."""
+    return x[:, 0] if geometry == geo.AXISYMMETRIC else np.hypot(x[:, 0], x[:, 1])
+
+
+def first_two_columns(x0, body, dx):
+    """(r, z) lattice: the first column (r0 = dx/2, next to the axis) and, for each of its particles, the
+    second-column particle (r0 = 3 dx / 2) of the same body and initial row (-1 where the row has none)."""
+    col1 = np.where(x0[:, 0] < 0.6 * dx)[0]
+    col2 = np.where(np.abs(x0[:, 0] - 1.5 * dx) < 0.1 * dx)[0]
+    mate = np.full(len(col1), -1)
+    for k, i in enumerate(col1):
+        j = col2[(body[col2] == body[i]) & (np.abs(x0[col2, 1] - x0[i, 1]) < 1e-6 * dx)]
+        if len(j):
+            mate[k] = j[0]
+    return col1, mate
+
+
+def axis_column_stretch(geometry, v, res=KT_RES, device="cpu"):
+    """The basalt impact of `impact_scene` at speed v [m/s] to t = impact_t_end: the mean radial stretch r / r0 of
+    the particles next to the axis (the lattice's first column), their mean drift from the start in units of dx,
+    and in (r, z) also the mean stretch of the second-column particles of the same rows and the first column's mean
+    drift against it (docs/axisymmetric.md section 16.1)."""
+    mat = tillotson_basalt()
+    scene = impact_scene(mat, mat, v, res=res, geometry=geometry)
+    sim = Simulation(scene, device)
+    dx = scene.dx
+    s0 = sim.snapshot()
+    r0 = radius_from_axis(s0["x"], geometry)
+    col1 = np.abs(r0 - r0.min()) < 1e-6 * dx
+    sim.advance_to(impact_t_end(v, mat))
+    r = radius_from_axis(sim.snapshot()["x"], geometry)
+    out = {"geometry": geometry, "speed": v, "per_radius": res, "n_particles": len(r0), "col1_r0_dx": r0.min() / dx,
+           "col1_stretch": float((r[col1] / r0[col1]).mean()), "col1_drift_dx": float((r[col1] - r0[col1]).mean() / dx)}
+    if geometry == geo.AXISYMMETRIC:
+        c1, mate = first_two_columns(s0["x"], s0["body"], dx)
+        c1, c2 = c1[mate >= 0], mate[mate >= 0]
+        s1, s2 = r[c1] / r0[c1], r[c2] / r0[c2]
+        out.update(col2_stretch_same_rows=float(s2.mean()), col1_drift_against_col2_dx=float(((s1 - s2) * 0.5).mean()))
+    return out
+
+
 def impact_t_end(v, target, R=KT_R):
     """4 R / v for fast impacts (penetration), at most 8 R / c_L (wave transits) for slow ones."""
     return 4 * R / max(v, 0.5 * target.longitudinal_sound_speed())

@@ -372,29 +372,17 @@ def test_matched_fluid_cylinder_spreads_like_3d_at_20_across(tmp_path):
 
 
 # ---- axis and internal energy in the axisymmetric stability scenes -------------------------------
-def _first_two_columns(x0, body, dx):
-    """The lattice's first column (r0 = dx/2: the particles next to the axis) and, for each of them, the
-    second-column particle (r0 = 3 dx / 2) of the same body and initial row (-1 where the row has none)."""
-    col1 = np.where(x0[:, 0] < 0.6 * dx)[0]
-    col2 = np.where(np.abs(x0[:, 0] - 1.5 * dx) < 0.1 * dx)[0]
-    mate = np.full(len(col1), -1)
-    for k, i in enumerate(col1):
-        j = col2[(body[col2] == body[i]) & (np.abs(x0[col2, 1] - x0[i, 1]) < 1e-6 * dx)]
-        if len(j):
-            mate[k] = j[0]
-    return col1, mate
-
-
 def _axis_and_energy(scene, t_end, frames=8):
-    """Over the run: the first column's largest mean drift |<r - r0>| / dx, the same drift measured against the
-    flow, |<r - r0 (r2 / r2_0)>| / dx with the radial stretch r2 / r2_0 of the second-column particle of the same
-    row (near the axis v_r = a(z, t) r + O(r^3), so the continuum moves both columns by the same stretch), the
-    lowest u and the largest |u|."""
+    """Over the run: the first column's largest mean drift from its start |<r - r0>| / dx; the same drift measured
+    against the flow, |<r - r0 (r2 / r2_0)>| / dx, with the radial stretch r2 / r2_0 of the second-column particle of
+    the same row (near the axis v_r = a(z, t) r + O(r^3), so the continuum moves both columns by the same stretch);
+    the lowest u and the largest |u|."""
+    import stability_scenarios as st
     sim = Simulation(scene, "cpu")
     dx = scene.dx
     s0 = sim.snapshot()
     x0 = s0["x"]
-    col1, mate = _first_two_columns(x0, s0["body"], dx)
+    col1, mate = st.first_two_columns(x0, s0["body"], dx)
     has = mate >= 0
     drift, flow, umin, uscale = 0.0, 0.0, np.inf, 0.0
     for t in np.linspace(t_end / frames, t_end, frames):
@@ -424,25 +412,40 @@ GAPS = {  # measured with the default (exact) hoop terms; in brackets with hoop_
     "impact_100": ("u_min -4.68 J/kg (round-off bound 1e-5 J/kg) at r = 1.5 dx, 7.5 dx deep: the pair-symmetric pressure-work "
                    "split (consistent: passes; pair_energy=own: passes here, worse in three other catalogue scenes, "
                    "docs/axisymmetric.md section 16)"),
+    "impact_5000": ("axis column 0.317 dx from its start (consistent: 0.33 dx); u_min >= 0.  The flow's radial stretch: "
+                    "3D at the same spacing moves its near-axis particles 0.43 dx, and against the flow the (r, z) "
+                    "column drifts 0.009 dx (test_axis_column_follows_the_flow, docs/axisymmetric.md section 16.1)"),
 }
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("key", [pytest.param(k, marks=[pytest.mark.xfail(reason=GAPS[k], strict=True)] if k in GAPS
                                               else []) for k in ("bar", "impact_100", "impact_5000")])
-def test_axis_column_follows_the_flow_and_internal_energy_stays_positive(key):
-    """Axisymmetric scenes of the stability catalogue (tests/stability_scenarios.py), default physics: the axis
-    column stays on the axis, its mean r within 0.25 dx (the issue's bound) of where the flow carries it (the
-    radial stretch of the second column, `_axis_and_energy`; in the bar and the 100 m/s impact the flow hardly
-    stretches the axis region and this is the drift from the start, 0.058 / 0.008 dx, but the 5 km/s impact
-    stretches it radially by ~1.6x: there the first column's mean r moves 0.317 dx from its start while following
-    the flow, as in 3D, test below); no particle ends with negative specific internal energy beyond round-off (1e-9
-    of the largest |u| of the run)."""
+def test_axis_column_stays_and_internal_energy_stays_positive(key):
+    """Axisymmetric scenes of the stability catalogue (tests/stability_scenarios.py), default physics: the
+    axis column's mean r stays within 0.25 dx of its start (issue 10's check); no particle ends with negative
+    specific internal energy beyond round-off (1e-9 of the largest |u| of the run)."""
     scene, t_end = _stability_scenes()[key]
     drift, flow, umin, uscale = _axis_and_energy(scene, t_end)
     print(key, "axis drift/dx", drift, "against the flow", flow, "u_min", umin, "max|u|", uscale)
-    assert flow < 0.25
+    assert drift < 0.25
     assert umin > -1e-9 * uscale
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gradient", ["standard", "corrected"])
+@pytest.mark.parametrize("key", ["bar", "impact_100", "impact_5000"])
+def test_axis_column_follows_the_flow(key, gradient):
+    """The same scenes (and with the corrected gradient): a column that follows the flow leaves its start wherever
+    the flow stretches the axis region radially (the 5 km/s impact: ~1.6x), so here the axis column's mean r must stay
+    within the same 0.25 dx of where the flow carries it, r0 times the second column's stretch (`_axis_and_energy`).
+    Measured, standard / corrected: bar 0.002 / 0.0003 dx, 100 m/s 0.001 / 0.0015 dx, 5 km/s 0.009 / 0.029 dx."""
+    scene, t_end = _stability_scenes()[key]
+    if gradient != "standard":
+        scene.with_physics(gradient=gradient)
+    drift, flow, umin, uscale = _axis_and_energy(scene, t_end)
+    print(key, gradient, "axis drift/dx", drift, "against the flow", flow)
+    assert flow < 0.25
 
 
 @pytest.mark.slow
@@ -454,23 +457,9 @@ def test_axis_column_is_stretched_as_in_3d():
     1.634 and 3D 1.611 (at 8 / 16 per radius: 1.760 / 1.869 and 1.681 / 1.738): 0.012 dx apart, while the
     mean r moves 0.317 dx from its start in (r, z) and 0.43 dx in 3D."""
     import stability_scenarios as st
-    from warpsph.materials import tillotson_basalt
-    mat = tillotson_basalt()
-    v = 5e3
-    t_end = st.impact_t_end(v, mat)
-    stretch = {}
-    for geometry in ("axisymmetric", "3d"):
-        scene = st.impact_scene(mat, mat, v, geometry=geometry)
-        sim = Simulation(scene, "cpu")
-        x0 = sim.snapshot()["x"]
-        r0 = x0[:, 0] if geometry == "axisymmetric" else np.hypot(x0[:, 0], x0[:, 1])
-        col1 = r0 < r0.min() + 1e-6 * scene.dx
-        sim.advance_to(t_end)
-        x = sim.snapshot()["x"]
-        r = x[:, 0] if geometry == "axisymmetric" else np.hypot(x[:, 0], x[:, 1])
-        stretch[geometry] = float((r[col1] / r0[col1]).mean())
-    print(stretch)
-    assert abs(stretch["axisymmetric"] - stretch["3d"]) * 0.5 < 0.25
+    rz, d3 = (st.axis_column_stretch(g, 5e3)["col1_stretch"] for g in ("axisymmetric", "3d"))
+    print({"axisymmetric": rz, "3d": d3})
+    assert abs(rz - d3) * 0.5 < 0.25
 
 
 # ---- the artificial viscosity in (r, z) against 3D (docs/axisymmetric.md section 8) ----------------------------------

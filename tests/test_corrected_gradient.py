@@ -172,18 +172,23 @@ def test_corrected_bar_footprint_converges(tmp_path):
     assert abs(D[2] / D[1] - 1) < 0.02
 
 
+AXIS_GAPS = {"impact_5000": "axis column 0.29 dx from its start (standard gradient 0.32 dx); u_min >= 0.  The flow's "
+                            "radial stretch: against the flow 0.029 dx (tests/test_axisymmetric.py "
+                            "test_axis_column_follows_the_flow)"}
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("key", ["bar", "impact_100", "impact_5000"])
+@pytest.mark.parametrize("key", [pytest.param(k, marks=[pytest.mark.xfail(reason=AXIS_GAPS[k], strict=True)]
+                                              if k in AXIS_GAPS else []) for k in ("bar", "impact_100", "impact_5000")])
 def test_corrected_axis_column_and_internal_energy(key):
-    """The axisymmetric stability scenes of tests/test_axisymmetric.py with the corrected gradient: the axis
-    column within 0.25 dx of where the flow carries it (`_axis_and_energy`; from its start the 5 km/s impact's
-    column moves 0.29 dx with the radial stretch), no negative internal energy beyond 1e-9 of max |u| (standard
+    """The axisymmetric stability scenes of tests/test_axisymmetric.py with the corrected gradient: axis
+    column within 0.25 dx of its start, no negative internal energy beyond 1e-9 of max |u| (standard
     gradient: impact_100 -4.7 J/kg fails there)."""
     from test_axisymmetric import _axis_and_energy, _stability_scenes
     scene, t_end = _stability_scenes()[key]
     drift, flow, umin, uscale = _axis_and_energy(scene.with_physics(gradient="corrected"), t_end)
     print(key, "axis drift/dx", drift, "against the flow", flow, "u_min", umin, "max|u|", uscale)
-    assert flow < 0.25
+    assert drift < 0.25
     assert umin > -1e-9 * uscale
 
 
