@@ -25,6 +25,8 @@
 # collins_blocks [RES]: the preset at resolution RES (6) in its own 200 x 100 x 80 km block and unconfined (half-width and
 #          depth 170 km, 1.9 pi-scaling diameters), each stopped at 260 s of wall time.
 # rz [kt]: the CUDA suite, [kt_impact (r, z) at 80,] the (r, z) bar at 80 / 160 / 320 across (benchmarks/bar_study.py).
+# issue10: the CUDA suite and the (r, z) throughput before/after (benchmarks/out/before: 79ce2ab); kt80rz: kt_impact (r, z) at 80;
+# collins_map: the Collins preset unconfined at resolution 6, its deposit-map inputs back;
 # limiter: the limited viscosity (--set av_limiter=van_leer) in 3D: iron_bar at 40 and 80 across, kt_impact vertical at 16.
 # Everything lands under $OUT; the last lines printed are the tables.  (The calls of 2026-12-15 and their
 # results: benchmarks/results/gpu_issue14_h100.md.)
@@ -171,6 +173,32 @@ case $stage in
       --variant default: --variant limiter:av_limiter=van_leer --out "$OUT/bar_rz.jsonl" > "$OUT/bar_rz.log" 2>&1
     echo "bar rc=$?"; cut -c1-220 "$OUT/bar_rz.jsonl"
     ;;
+  issue10)  # issue 10's GPU rows on the final kernel: the CUDA suite and, with benchmarks/out/before
+            # (the tree before the stress-rate fix, 79ce2ab) the (r, z) and plane throughput before/after
+    cuda_suite
+    if [ -d benchmarks/out/before ]; then
+      timeout 150 python3 benchmarks/gpu_compare.py --before benchmarks/out/before --device cuda:0 --out "$OUT/cmp" \
+        --variants '[["axisymmetric","fp64","1e6"],["axisymmetric","fp32","1e6 4e6"],["plane","fp32","1e6"]]' \
+        > "$OUT/cmp.log" 2>&1
+      echo "compare rc=$?"; tail -7 "$OUT/cmp.log"
+    fi
+    ;;
+  kt80rz)   # kt_impact (r, z) at resolution 80 (fp64) on the final kernel, its summary and report back
+    timeout 230 python3 -m warpsph.cases kt_impact --device cuda:0 --resolution 80 --no-frames --quiet \
+      --out /tmp/kt80_rz --overwrite > "$OUT/kt80_rz.log" 2>&1
+    echo "kt 80 rc=$?"; grep "^kt_impact:" "$OUT/kt80_rz.log"
+    for f in summary.json report.md report.json; do cp /tmp/kt80_rz/$f "$OUT/kt80_rz_$f" 2>/dev/null; done
+    ;;
+  collins_map)  # the Collins et al. 2020 preset unconfined at resolution 6 (half-width and depth 170 km), everything but
+                # checkpoints and frames back (deposit_sectors.csv, report.json: the deposit map is drawn on the host)
+    d=/tmp/c20u6
+    timeout 560 python3 -m warpsph.cases kt_impact --device cuda:0 --set preset=collins2020 --resolution 6 \
+      --set target_radius=170e3 --set target_depth=170e3 --no-frames --quiet --max-wall 520 --out $d --overwrite \
+      > "$OUT/c20u6.log" 2>&1
+    echo "rc=$?"; grep "^kt_impact:" "$OUT/c20u6.log"
+    tar --exclude checkpoints --exclude frames -czf - -C /tmp c20u6 | split -b 15m - "$OUT/c20u6.tgz.part"
+    ls -la "$OUT"
+    ;;
   limiter)  # the limited viscosity (av_limiter=van_leer) in 3D: the vertical kt_impact at 16, the bar at 40 and 80 across
     timeout 200 python3 -m warpsph.cases kt_impact --device cuda:0 --set geometry=3d --set av_limiter=van_leer \
       --resolution 16 --no-frames --quiet --out /tmp/ktlim3d --overwrite > "$OUT/ktlim3d_16.log" 2>&1
@@ -182,6 +210,6 @@ case $stage in
     done
     ;;
   *)
-    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, limiter)"; exit 2
+    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, issue10, kt80rz, collins_map, limiter)"; exit 2
     ;;
 esac

@@ -208,8 +208,9 @@ def ejecta_markdown(ej, thesis_dust=None):
               "layer found worldwide is mostly condensate of the impact vapour plume (spherules) and the "
               "dust cloud carried by the atmosphere, neither of which is modelled here (no vapour phase, "
               "no atmosphere).  Ejecta launched faster than the run resolves (the early jetting near the "
-              "contact point) are also missing; at this impact speed (5 km/s, the thesis' choice) little "
-              "vapour forms at all.", ""]
+              f"contact point) are also missing; at this impact speed ({_g(sc['U'], 1e3)} km/s) "
+              f"{_g(sh.get('vapour_mass'))} kg of the run's material is shocked above the vaporisation "
+              f"criterion (the shock table below); none of it is treated as vapour here.", ""]
     L += ["### Budgets from the flights", "",
           "| Quantity [kg] | From the flights (launch records) | Thesis' method (snapshot, flat planet) |",
           "|---|---|---|"]
