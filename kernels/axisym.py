@@ -75,6 +75,32 @@ def safe_gradient(dw: Any, r: Any, rij: Any):
 
 
 
+# ---- per-particle consistent pressure work (opt-in Physics.pair_energy = "consistent"; docs/axisymmetric.md 16.8) --
+# The continuity equation's gradient beyond the axis column: the radius-weighted pair sum of pass 1 (real and wall
+# pairs w_j / w_i, axis images |w_j'| / w_i = r_j / r_i: the time derivative of the density (sum_j m_j W_ij) /
+# (2 pi r_i) of Garcia-Senz et al. 2009 MNRAS 392, 346, its axis images carrying the mass m_j) with the
+# plain hoop rate, so that the own-pressure work -(P_i / rho_i) div_w v of pass 2 is (P_i / rho_i^2) d rho_i / dt.
+@wp.func
+def weighted_continuity_gradient(Lw_sum: Any, L: Any, rho: Any):
+    Lc = Lw_sum / rho
+    Lc[2, 2] = L[2, 2]
+    return Lc
+
+
+# The zeroth-order self term of particle i's pressure force, -(P_i / rho_i^2) sum_j mu_j grad W_ij (zero in the
+# continuum), taken out radially in the axis column (r < h) while P_i < 0: there the second column is nearer than
+# i's own axis images, so under tension the term pulls i off the axis (the SPH tensile instability, Swegle, Hicks &
+# Attaway 1995 JCP 116, 123) and the own split books its work to u_i (measured: u -> -2e6 J/kg at the Taylor bar's
+# axis-wall corner).  Returns the correcting force per unit mass and its work -v_r f_r (v.f + du = 0: total energy
+# kept; radial only: axial momentum as before).  sgw = sum_j mu_j grad W_ij over the counted pairs.
+@wp.func
+def axis_tension_self_force(x: Any, v: Any, P: Any, rho: Any, sgw: Any, support: Any):
+    f = type(x)()
+    if x[0] < type(support)(0.5) * support and P < type(P)(0.0):
+        f[0] = P / (rho * rho) * sgw[0]
+    return f, -v[0] * f[0]
+
+
 # grad r used by the hoop *force* (and its work): the SPH estimate k away from the axis, the exact e_r
 # within h of it (r < support/2), where the signed axis images complete the support and the SPH
 # estimate of a disordered neighbourhood, divided by r -> 0, only injects noise (measured: the Taylor

@@ -69,6 +69,7 @@ class Spec:
     fracture: bool = False             # a material with Grady-Kipp fracture: fields damage_t, flaw_*
     visc_rz3d: bool = False            # axisymmetric: the (r, z) reduction of the 3D viscosity (kernels/axisym.py)
     pair_energy: str = "symmetric"     # pressure work split: "symmetric" (thesis eq. 4-[14]) | "own" (kernels/terms.py)
+    #                                    | "consistent" (own; in (r, z) with its continuity gradient: kernels/axisym.py)
     corrected: bool = False            # corrected kernel gradient B_i grad W in L and the stress force (kernels/correction.py)
     av_limiter: bool = False           # viscosity on the limited velocity reconstruction (kernels/terms.py)
     extra_fields: tuple = ()           # optional declared fields the scene asks for (kernels/fields.py)
@@ -165,7 +166,10 @@ def build_passes(spec: Spec):
         raise ValueError("the corrected gradient keeps the exact hoop terms and is not combined with fracture yet")
     planar = 1 if geo.kernel_dim(spec.geometry) == 2 else 0
     visc3d = spec.visc_rz3d and axisym and spec.viscosity          # Physics.viscosity_rz = "3d"
-    own_energy = spec.pair_energy == "own" and not corrected       # Physics.pair_energy (kernels/terms.py)
+    own_energy = spec.pair_energy in ("own", "consistent") and not corrected   # Physics.pair_energy (kernels/terms.py)
+    # pair_energy = "consistent" in (r, z): the continuity equation on the own split's weighted divergence beyond
+    # the axis column, and the axis column's tension self term out (kernels/axisym.py; docs/axisymmetric.md 16.8)
+    rz_consistent = own_energy and spec.pair_energy == "consistent" and axisym and not summation
     visc_pair = ax.viscosity_rz3d_pair if visc3d else T.monaghan_viscosity
     wf, dwf = kern.f, kern.df
 
@@ -270,6 +274,10 @@ def build_passes(spec: Spec):
                                         # (w_j / w_i)-weighted: makes S:L/rho the exact work of the
                                         # radius-weighted stress force of pass 2 (real and wall pairs)
                                         Lreal += (mu_j * weight(image_point(xj, mask, C)) / wi) * wp.outer(vj - vi, gw)
+                                    elif wp.static(rz_consistent):
+                                        # axis images with their ring radius |w_j'| = r_j (kernels/axisym.py)
+                                        Lreal += (mu_j * wp.abs(weight(image_point(xj, mask, C))) / wi) * \
+                                            wp.outer(vj - vi, gw)
                                     else:
                                         Lreal += mu_j * wp.outer(vj - vi, gw)
         rho = F.r[RHO, i]
@@ -293,6 +301,9 @@ def build_passes(spec: Spec):
             Wk.D[i] = mat_sym(Lg)          # the strain rate of pass 2's velocity reconstruction (kernels/terms.py)
         if wp.static(not summation):
             Rt.r[DRHO, i] = T.continuity_rate(rho, Lg)
+            if wp.static(rz_consistent):
+                if xi[0] > real(0.5) * C.support:
+                    Rt.r[DRHO, i] = T.continuity_rate(rho, ax.weighted_continuity_gradient(Lreal, Lg, rho))
         if wp.static(spec.porous):
             # ε-α compaction driven by the volumetric strain rate (kernels/eos.py)
             edv = T.volumetric_strain_rate(rho, Rt.r[DRHO, i])
@@ -387,6 +398,7 @@ def build_passes(spec: Spec):
         xsph = vec3()
         mu_max = zero
         div_p = zero          # viscosity_rz = "3d": rho_i x the in-plane divergence (pair sum, as pass 1's tr L)
+        sgw = vec3()          # pair_energy = "consistent" in (r, z): sum_j mu_j grad W_ij over the counted pairs
         for mask in range(wp.static(n_mask)):
             if image_active(xi, mask, C):
                 xq = image_point(xi, mask, C)
@@ -456,6 +468,8 @@ def build_passes(spec: Spec):
                             # to them (measured, symmetric split: Taylor bar energy 5e-5 .. 4e-4, axial momentum
                             # 5e-4 .. 3e-3; the own split changes the axis pairs' energy defect, section 10).
                             acc += mu_j * (fpair - visc * gw)
+                            if wp.static(rz_consistent):
+                                sgw += mu_j * gw
                             if wp.static(own_energy):
                                 du += T.pair_energy_rate(mu_j, vij, Qt * gw, visc, gw)
                                 du += T.own_pressure_energy_rate(mu_j, vij, ratio, Pown, rhoi, gw)
@@ -465,6 +479,10 @@ def build_passes(spec: Spec):
                                 xsph += T.xsph_term(mu_j, rhoi, rhoj, wf(q), C.wnorm, vij)
         hf, hdu = hoop_force(xi, vi, Phoop, Shoop, rhoi, ax.hoop_grad_r(xi, kvec / rhoi, C.support))
         acc += hf
+        if wp.static(rz_consistent):
+            sf, sdu = ax.axis_tension_self_force(xi, vi, Phoop, rhoi, sgw, C.support)
+            acc += sf
+            du += sdu
         if wp.static(not corrected):
             du += hdu                      # corrected: the hoop work is in pass 1's sigma:L/rho
         if wp.static(visc3d):

@@ -327,11 +327,18 @@ def audit(out_dir):
     return problems, dup, rows, frames
 
 
+# Physics options applied to every scenario (benchmarks/stability.py --set; empty: the defaults, as the tests run)
+PHYSICS = {}
+
+
 def execute(key, out, scene=None, case=None, t_end=None, frames=4, **overrides):
-    """Run a scene (warpsph.run) or a registered case (its .run) with the energy guard at ENERGY_TOL;
-    return the audited Outcome."""
+    """Run a scene (warpsph.run) or a registered case (its .run) with the energy guard at ENERGY_TOL and the
+    options of PHYSICS; return the audited Outcome."""
     if os.path.exists(out):
         shutil.rmtree(out)
+    if scene is not None and PHYSICS:
+        scene.with_physics(**PHYSICS)
+    overrides = {**PHYSICS, **overrides} if case is not None else overrides
     t0 = time.perf_counter()
     o = Outcome(key, "ran", out_dir=out)
     try:

@@ -225,6 +225,66 @@ def test_own_pressure_energy_split_is_energy_compatible(geometry, variant):
     assert np.abs(du - got["symmetric"][3]).max() > 1e-3 * np.abs(du).max()
 
 
+# ---- per-particle consistent pressure work (Physics(pair_energy="consistent"), docs/axisymmetric.md 16.8) ----
+INVISCID_FLUID = ws.Material("fl", 1000.0, ws.LinearEOS(K=1e9))
+
+
+def test_consistent_pressure_work_is_the_continuity_work():
+    """The own split books to u_i the work -(P_i / rho_i) x the radius-weighted divergence of pass 2's force; with
+    pair_energy = "consistent" the continuity equation uses that divergence beyond the axis column, so du_i/dt =
+    (P_i / rho_i^2) d rho_i/dt, the adiabatic work of particle i (the pressure analogue of section 15): to round-off
+    at every particle out of the axis images' reach (r > 2h).  Fluid (no deviatoric work), no viscosity, a non-linear
+    velocity field and a perturbed density (P of both signs).  The own split with the plain continuity misses it."""
+    a = 1e3
+
+    def init(arr, scene):
+        r, z = arr["x"][:, 0], arr["x"][:, 1]
+        arr["v"][:, 0] = a * r * z * z          # even in z (mirror at z = 0), odd in r (axis)
+        arr["v"][:, 1] = a * r * r * z
+        arr["rho"][:] *= 1 + 1e-3 * np.random.default_rng(4).standard_normal(len(r))
+    err = {}
+    for split in ("own", "consistent"):
+        ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy=split)
+        sim, x, o = lattice("axisymmetric", init, mat=INVISCID_FLUID, physics=ph)
+        snap = sim.snapshot()
+        assert (snap["P"] > 0).any() and (snap["P"] < 0).any()
+        adiabatic = snap["P"] / snap["rho"] ** 2 * o["drho"]
+        beyond = x[:, 0] > 2 * 1.2 * DX           # h = 1.2 dx: no axis image within the support 2h
+        err[split] = np.abs(o["du"] - adiabatic)[beyond].max() / np.abs(o["du"]).max()
+    print(err)
+    assert err["consistent"] < 1e-10
+    assert err["own"] > 1e-3
+
+
+def test_axis_tension_self_force_books_its_work():
+    """pair_energy = "consistent" takes the zeroth-order self term of the pressure force out of the axis column
+    (r < h) under tension (kernels/axisym.py axis_tension_self_force) and books its work to u_i: the energy balance
+    sum_i m_i (v_i . a_i + du_i/dt) is the own split's to round-off, the axial accelerations are unchanged, and the
+    radial ones change within h of the axis only.  A stretched cylinder (P < 0), positions jittered by 0.1 dx, random
+    velocities."""
+    def init(arr, scene):
+        rng = np.random.default_rng(6)       # the same state for both splits
+        n = len(arr["x"])
+        arr["x"][:, :2] += 0.1 * DX * rng.uniform(-1.0, 1.0, (n, 2))   # disordered: the self term is not 0
+        arr["v"][:, :2] += 30.0 * rng.standard_normal((n, 2))
+        arr["rho"][:] *= 0.99
+    got = {}
+    for split in ("own", "consistent"):
+        ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy=split)
+        sim, x, o = lattice("axisymmetric", init, mat=INVISCID_FLUID, physics=ph)
+        assert (sim.snapshot()["P"] < 0).all()
+        got[split] = (np.sum(o["m"] * (np.einsum("ij,ij->i", o["v"], o["a"]) + o["du"])),
+                      np.sum(o["m"] * np.abs(o["du"])), o["a"])
+    (bal_o, scale, a_o), (bal_c, _, a_c) = got["own"], got["consistent"]
+    within = x[:, 0] < 1.2 * DX
+    da = np.abs(a_c - a_o)
+    amax = np.abs(a_o).max()
+    assert abs(bal_c - bal_o) < 1e-11 * scale
+    assert da[:, 1].max() <= 1e-14 * amax
+    assert da[~within, 0].max() <= 1e-14 * amax
+    assert da[within, 0].max() > 1e-6 * amax
+
+
 # ---- particles exactly on a mirror or wall plane ---------------------------------------------------
 @pytest.mark.parametrize("geometry,boundary", [("plane", ws.Wall("y", 0.0)), ("axisymmetric", ws.Wall("y", 0.0)),
                                                ("3d", ws.Mirror("z", 0.0))])
@@ -460,6 +520,32 @@ def test_axis_column_is_stretched_as_in_3d():
     rz, d3 = (st.axis_column_stretch(g, 5e3)["col1_stretch"] for g in ("axisymmetric", "3d"))
     print({"axisymmetric": rz, "3d": d3})
     assert abs(rz - d3) * 0.5 < 0.25
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", ["bar", "impact_100", "impact_5000"])
+def test_consistent_pair_energy_keeps_u_nonnegative(key):
+    """The same scenes with pair_energy = "consistent" (docs/axisymmetric.md 16.8): no particle ends with negative
+    specific internal energy beyond round-off (1e-9 of the largest |u|), issue 10's check; the default misses it in
+    the 100 m/s impact (-4.68 J/kg, the strict xfail above)."""
+    scene, t_end = _stability_scenes()[key]
+    scene.with_physics(pair_energy="consistent")
+    drift, flow, umin, uscale = _axis_and_energy(scene, t_end)
+    print(key, "u_min", umin, "max|u|", uscale, "axis drift/dx", drift, "against the flow", flow)
+    assert umin > -1e-9 * uscale
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("res", [10, 20, 40])
+def test_consistent_pair_energy_bar_keeps_u_nonnegative(tmp_path, res):
+    """iron_bar at 10 / 20 / 40 across with pair_energy = "consistent": u >= 0 to round-off at rest (the own split
+    with the weighted continuity alone stopped on the sound-speed guard at 10 across and ended at -1.7e6 J/kg at 40,
+    from the axis column's tension self term; section 16.8).  Measured u_min +6.5 / +5.1 / +4.1 J/kg."""
+    r = cases.get("iron_bar").run(out=str(tmp_path), resolution=res, write_frames=False, pair_energy="consistent")
+    u = r.snapshot["u"]
+    print(res, "u_min", u.min(), "D1/D0", r.summary["metrics"]["footprint_ratio"],
+          "L1/L0", r.summary["metrics"]["length_ratio"], "energy error", r.summary["energy_error"])
+    assert u.min() > -1e-9 * np.abs(u).max()
 
 
 # ---- the artificial viscosity in (r, z) against 3D (docs/axisymmetric.md section 8) ----------------------------------

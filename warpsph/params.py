@@ -113,10 +113,12 @@ SOLVER_PARAMS = [
           help="axisymmetric artificial viscosity: the (r, z) pair sum, a 2D viscosity (default), or its reduction "
                "of the 3D continuum limit: in-plane x (4/5, 24/35) and a hoop viscosity of converging rings "
                "(experimental: docs/axisymmetric.md section 9)"),
-    Param("pair_energy", "symmetric", kind="choice", choices=("symmetric", "own"),
-          help="pressure work of a particle pair in du/dt: split half and half (default, thesis eq. 4-[14]) or "
-               "charged with each particle's own pressure (Price 2012; same total energy, keeps u from being "
-               "drained by neighbours' pressures: docs/axisymmetric.md section 10)"),
+    Param("pair_energy", "symmetric", kind="choice", choices=("symmetric", "own", "consistent"),
+          help="pressure work of a particle pair in du/dt: split half and half (default, thesis eq. 4-[14]), "
+               "charged with each particle's own pressure (own: Price 2012; same total energy, keeps u from being "
+               "drained by neighbours' pressures: docs/axisymmetric.md section 10), or consistent: own, and in "
+               "(r, z) the continuity equation on the same radius-weighted divergence and the axis column's "
+               "tension self-force removed (experimental: docs/axisymmetric.md section 16.8)"),
     Param("gradient", "standard", kind="choice", choices=("standard", "corrected"),
           help="velocity gradient and stress force: standard SPH (default) or the corrected (normalised) "
                "kernel gradient with its energy-consistent force (issue 10, experimental: docs/axisymmetric.md)"),

@@ -230,7 +230,8 @@ class Physics:
     viscosity_rz: str = "2d"          # axisymmetric artificial viscosity: 2d (the (r, z) pair sum) | 3d (its
     #                                   reduction of the 3D continuum limit, opt-in: docs/axisymmetric.md section 9)
     pair_energy: str = "symmetric"    # pressure work of a pair: symmetric (half each, thesis eq. 4-[14]) | own
-    #                                   (each particle's own P_i, Price 2012; kernels/terms.py)
+    #                                   (each particle's own P_i, Price 2012; kernels/terms.py) | consistent (own;
+    #                                   in (r, z) with its continuity gradient: kernels/axisym.py, opt-in)
     gradient: str = "standard"        # standard | corrected: the normalised kernel gradient B_i grad W
     #                                   (Randles & Libersky 1996) in L and the stress force (docs/axisymmetric.md §7)
     fields: tuple = ()                # optional declared per-particle fields to carry (kernels/fields.py),
@@ -261,7 +262,9 @@ class Physics:
         need(self.gradient in ("standard", "corrected"), "gradient", "standard, corrected")
         need(self.viscosity_rz in ("2d", "3d"), "viscosity_rz", "2d, 3d")
         need(self.av_limiter in ("none", "van_leer"), "av_limiter", "none, van_leer")
-        need(self.pair_energy in ("symmetric", "own"), "pair_energy", "symmetric, own")
+        need(self.pair_energy in ("symmetric", "own", "consistent"), "pair_energy", "symmetric, own, consistent")
+        need(self.pair_energy != "consistent" or self.density_method == "continuity", "pair_energy",
+             "symmetric or own with density_method = summation (consistent changes the continuity equation)")
         need(self.gradient == "standard" or self.pair_energy == "symmetric", "pair_energy",
              "symmetric with gradient = corrected (the corrected gradient books the pressure work locally)")
         need(self.gradient == "standard" or self.hoop_terms == "exact", "gradient",
