@@ -17,6 +17,7 @@ import time
 import numpy as np
 
 import warpsph.cases as cases
+from warpsph.errors import GuardTrip
 
 
 def main(argv=None):
@@ -41,7 +42,12 @@ def main(argv=None):
             sets = dict(common, **extra)
             t0 = time.time()
             with tempfile.TemporaryDirectory(prefix="bar_study_") as out:
-                r = case.run(out=out, device=a.device, resolution=res, write_frames=False, **sets)
+                try:
+                    r = case.run(out=out, device=a.device, resolution=res, write_frames=False, **sets)
+                except GuardTrip as e:        # a row that says so, and on with the next run
+                    _emit({"variant": name, "res": res, "sets": sets, "status": f"guard: {e}",
+                           "wall_s": round(time.time() - t0, 1)}, a.out)
+                    continue
             s, snap = r.summary, r.snapshot
             m = s.get("metrics", {})
             u, x = snap["u"], snap["x"]
@@ -56,12 +62,17 @@ def main(argv=None):
                    "n_particles": s.get("n_particles"), "wall_s": round(time.time() - t0, 1),
                    "device_name": s.get("device_name"), "git_commit": s.get("git_commit"),
                    "machine": a.machine or f"{s.get('device_name')} ({platform.node()})"}
-            line = json.dumps(row)
-            print(line, flush=True)
-            if a.out:
-                with open(a.out, "a") as f:
-                    f.write(line + "\n")
+            _emit(row, a.out)
     return 0
+
+
+def _emit(row, path):
+    """One JSON row on stdout, and appended to `path` if given."""
+    line = json.dumps(row)
+    print(line, flush=True)
+    if path:
+        with open(path, "a") as f:
+            f.write(line + "\n")
 
 
 if __name__ == "__main__":
