@@ -17,7 +17,12 @@ import time
 import numpy as np
 
 import warpsph.cases as cases
-from warpsph.errors import GuardTrip
+from warpsph.errors import GuardTrip, InputError
+from warpsph.runner import _device_name, _git_commit
+
+# the measured keys of a row (None in a row of a run that stopped on a guard or was refused)
+METRIC_KEYS = ("geometry", "footprint_ratio", "length_ratio", "u_min_end", "u_max_end", "fraction_u_below_minus_1",
+               "u_min_at_dx", "energy_error", "steps", "n_particles")
 
 
 def main(argv=None):
@@ -29,6 +34,8 @@ def main(argv=None):
     ap.add_argument("--out", help="append the rows to this jsonl file")
     ap.add_argument("--machine", default=None, help="label of the machine in the rows")
     a = ap.parse_args(argv)
+    from warpsph.solver import init_warp
+    init_warp(quiet=True)
     case = cases.get("iron_bar")
     common = case.parse_sets(a.sets)      # each value parsed and checked by its Param
     variants = [("default", {})]
@@ -44,9 +51,13 @@ def main(argv=None):
             with tempfile.TemporaryDirectory(prefix="bar_study_") as out:
                 try:
                     r = case.run(out=out, device=a.device, resolution=res, write_frames=False, **sets)
-                except GuardTrip as e:        # a row that says so, and on with the next run
-                    _emit({"variant": name, "res": res, "sets": sets, "status": f"guard: {e}",
-                           "wall_s": round(time.time() - t0, 1)}, a.out)
+                except (GuardTrip, InputError) as e:    # a row that says so, and on with the next run
+                    _emit(dict({k: None for k in METRIC_KEYS}, variant=name, res=res, sets=sets,
+                               status="guard" if isinstance(e, GuardTrip) else "refused", reason=str(e),
+                               guard=dict(step=e.step, time=e.time, particle=e.particle, quantity=e.quantity)
+                               if isinstance(e, GuardTrip) else None,
+                               wall_s=round(time.time() - t0, 1), device_name=_device_name(a.device),
+                               git_commit=_git_commit(), machine=a.machine or platform.node()), a.out)
                     continue
             s, snap = r.summary, r.snapshot
             m = s.get("metrics", {})

@@ -79,7 +79,11 @@ def safe_gradient(dw: Any, r: Any, rij: Any):
 # The continuity equation's gradient beyond the axis column: the radius-weighted pair sum of pass 1 (real and wall
 # pairs w_j / w_i, axis images |w_j'| / w_i = r_j / r_i: the time derivative of the density (sum_j m_j W_ij) /
 # (2 pi r_i) of Garcia-Senz et al. 2009 MNRAS 392, 346, its axis images carrying the mass m_j) with the
-# plain hoop rate, so that the own-pressure work -(P_i / rho_i) div_w v of pass 2 is (P_i / rho_i^2) d rho_i / dt.
+# plain hoop rate, so that the own-pressure work -(P_i / rho_i) div_w v of pass 2 is (P_i / rho_i^2) d rho_i / dt
+# exactly beyond 2h (out of the axis images' reach); within 2h pass 2's work takes the axis images with their signed
+# weight -r_j (measured in h < r < 2h: 5.2e-3 of max |du/dt| off, the own split 1.4e-3; the signed weight here
+# failed the Taylor bar: docs/axisymmetric.md 16.8).  The same |w_j'| enters pass 1's L_w (the stress rate beyond h
+# and the deviatoric work): kept plain there, the 1:10 density-ratio scene at 1 km/s fell to u = -128 e0.
 @wp.func
 def weighted_continuity_gradient(Lw_sum: Any, L: Any, rho: Any):
     Lc = Lw_sum / rho

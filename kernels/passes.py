@@ -168,7 +168,8 @@ def build_passes(spec: Spec):
     visc3d = spec.visc_rz3d and axisym and spec.viscosity          # Physics.viscosity_rz = "3d"
     own_energy = spec.pair_energy in ("own", "consistent") and not corrected   # Physics.pair_energy (kernels/terms.py)
     # pair_energy = "consistent" in (r, z): the continuity equation on the own split's weighted divergence beyond
-    # the axis column, and the axis column's tension self term out (kernels/axisym.py; docs/axisymmetric.md 16.8)
+    # the axis column (the axis images with their ring radius, in L_w too), and the axis column's tension self term
+    # out (kernels/axisym.py; docs/axisymmetric.md 16.8)
     rz_consistent = own_energy and spec.pair_energy == "consistent" and axisym and not summation
     visc_pair = ax.viscosity_rz3d_pair if visc3d else T.monaghan_viscosity
     wf, dwf = kern.f, kern.df
@@ -317,7 +318,8 @@ def build_passes(spec: Spec):
             eps_dot, spin = strain_rate_and_spin(Lg)
             if wp.static(axisym and not corrected):
                 # the work-conjugate gradient of pass 2's radius-weighted stress force: real and wall pairs
-                # weighted by w_j/w_i, axis images plain; the hoop rate with the hoop force's grad r
+                # weighted by w_j/w_i, axis images plain (pair_energy = "consistent": |w_j'|/w_i); the hoop rate
+                # with the hoop force's grad r
                 Lw = Lreal / rho
                 Lw[2, 2] = hoop_rate(xi, vi, ax.hoop_grad_r(xi, kvec / rho, C.support))
                 eps_w, spin_w = strain_rate_and_spin(Lw)

@@ -327,7 +327,8 @@ def audit(out_dir):
     return problems, dup, rows, frames
 
 
-# Physics options applied to every scenario (benchmarks/stability.py --set; empty: the defaults, as the tests run)
+# Physics options applied to every scenario, over its own (benchmarks/stability.py --set; empty: the defaults, as
+# the tests run)
 PHYSICS = {}
 
 
@@ -338,7 +339,7 @@ def execute(key, out, scene=None, case=None, t_end=None, frames=4, **overrides):
         shutil.rmtree(out)
     if scene is not None and PHYSICS:
         scene.with_physics(**PHYSICS)
-    overrides = {**PHYSICS, **overrides} if case is not None else overrides
+    overrides = {**overrides, **PHYSICS} if case is not None else overrides   # PHYSICS wins, as for scenes
     t0 = time.perf_counter()
     o = Outcome(key, "ran", out_dir=out)
     try:

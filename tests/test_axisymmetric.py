@@ -256,11 +256,62 @@ def test_consistent_pressure_work_is_the_continuity_work():
     assert err["own"] > 1e-3
 
 
+def _cubic(q, h):
+    """The 2D cubic spline W and dW/dr (Monaghan 1992, ARA&A 30, 543, eq. 2.6; sigma = 10 / (7 pi h^2)), host side."""
+    s = 10.0 / (7.0 * np.pi * h * h)
+    w = np.where(q < 1, 1 - 1.5 * q * q + 0.75 * q ** 3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
+    dw = np.where(q < 1, -3 * q + 2.25 * q * q, np.where(q < 2, -0.75 * (2 - q) ** 2, 0.0))
+    return s * w, s * dw / h
+
+
+def _images(X):
+    """(r, z) positions of every particle's four images in the lattice scene: itself, across the axis, across the
+    mirror z = 0, across both; with the sign of r (the image's signed radius)."""
+    return [(X[:, :2] * np.array([sr, sz]), sr) for sr in (1.0, -1.0) for sz in (1.0, -1.0)]
+
+
+def test_consistent_continuity_is_the_density_rate_of_garcia_senz():
+    """Beyond the axis column (r > h) pair_energy = "consistent" moves the density with the time derivative of
+    Garcia-Senz et al. 2009's rho_i = (1 / r_i) sum_j mu_j |w_j| W_ij = (1 / r_i) sum_j m_j W_ij over the particles and
+    their images (the axis images with their ring radius r_j),
+    evaluated here on the host and differentiated along the velocity by central differences (error bound 1e-6 of
+    max |d rho/dt|).  The default continuity equation (plain gradient) differs from it by more than 1e-3."""
+    a = 1e3
+
+    def init(arr, scene):
+        r, z = arr["x"][:, 0], arr["x"][:, 1]
+        arr["v"][:, 0] = a * r * z * z
+        arr["v"][:, 1] = a * r * r * z
+    err = {}
+    for split in ("own", "consistent"):
+        ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy=split)
+        sim, x, o = lattice("axisymmetric", init, mat=INVISCID_FLUID, physics=ph)
+        h, rho, v, m = sim.h, sim.snapshot()["rho"], o["v"], o["m"]
+
+        def rho_gs(X):                 # mu_j |w_j| = m_j for a particle and each of its images
+            out = np.zeros(len(X))
+            for Xj, _ in _images(X):
+                d = X[:, None, :2] - Xj[None]
+                w, _ = _cubic(np.hypot(d[..., 0], d[..., 1]) / h, h)
+                out += (w * m).sum(1)
+            return out / X[:, 0]
+        eps = 1e-7
+        rate = (rho_gs(x + eps * v) - rho_gs(x - eps * v)) / (2 * eps)
+        r = x[:, 0]
+        # the pair part (the -rho v_r / r of the 1 / r_i factor taken out of both)
+        diff = np.abs((o["drho"] + rho * v[:, 0] / r) - (rate + rho_gs(x) * v[:, 0] / r))
+        err[split] = diff[r > h].max() / np.abs(o["drho"]).max()
+    print(err)
+    assert err["consistent"] < 1e-6
+    assert err["own"] > 1e-3
+
+
 def test_axis_tension_self_force_books_its_work():
     """pair_energy = "consistent" takes the zeroth-order self term of the pressure force out of the axis column
-    (r < h) under tension (kernels/axisym.py axis_tension_self_force) and books its work to u_i: the energy balance
-    sum_i m_i (v_i . a_i + du_i/dt) is the own split's to round-off, the axial accelerations are unchanged, and the
-    radial ones change within h of the axis only.  A stretched cylinder (P < 0), positions jittered by 0.1 dx, random
+    (r < h) under tension (kernels/axisym.py axis_tension_self_force) and books its work to u_i: the change of the
+    radial acceleration is (P_i / rho_i^2) sum_j mu_j dW_ij/dr, summed independently on the host over the pairs and
+    their images (to round-off), within h of the axis only; the axial accelerations are unchanged and the energy
+    balance sum_i m_i (v_i . a_i + du_i/dt) is the own split's to round-off.  A stretched cylinder (P < 0), positions jittered by 0.1 dx, random
     velocities."""
     def init(arr, scene):
         rng = np.random.default_rng(6)       # the same state for both splits
@@ -282,7 +333,19 @@ def test_axis_tension_self_force_books_its_work():
     assert abs(bal_c - bal_o) < 1e-11 * scale
     assert da[:, 1].max() <= 1e-14 * amax
     assert da[~within, 0].max() <= 1e-14 * amax
-    assert da[within, 0].max() > 1e-6 * amax
+    # the force itself: (P_i / rho_i^2) sum_j mu_j dW_ij/dr over the pairs and images, summed on the host
+    snap = sim.snapshot()
+    h, mu = sim.h, o["m"] / x[:, 0]
+    expect = np.zeros(len(x))
+    for Xj, _ in _images(x):
+        d = x[:, None, :2] - Xj[None]
+        q = np.hypot(d[..., 0], d[..., 1])
+        _, dw = _cubic(q / h, h)
+        g = np.where(q > 0, dw / np.where(q > 0, q, 1.0), 0.0) * d[..., 0]
+        expect += (g * mu).sum(1)
+    expect *= snap["P"] / snap["rho"] ** 2
+    assert np.abs((a_c - a_o)[within, 0] - expect[within]).max() < 1e-10 * np.abs(expect[within]).max()
+    assert np.abs(expect[within]).max() > 1e-6 * amax
 
 
 # ---- particles exactly on a mirror or wall plane ---------------------------------------------------

@@ -133,3 +133,18 @@ def test_kdk_beyond_its_stable_courant_number_is_refused(tmp_path, cfl):
                write_frames=False)
     assert not (tmp_path / "kdk" / "summary.json").exists()
     S.bar_scene(cfl=1.0, integrator="rk4").physics.validated()
+
+
+@pytest.mark.parametrize("sets", [["bogus=1"], ["pair_energy=x"], ["pair_energy=consistent", "density_method=summation"]])
+def test_catalogue_refuses_bad_options(tmp_path, sets):
+    """benchmarks/stability.py --set: an unknown option, a bad value or options that exclude each other give one line
+    on stderr and exit code 2 before any scenario runs; nothing is written."""
+    doc = tmp_path / "cat.md"
+    cmd = [sys.executable, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "benchmarks",
+                                        "stability.py"), "--doc", str(doc)]
+    for s in sets:
+        cmd += ["--set", s]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2
+    assert p.stderr.count("\n") == 1 and p.stderr.startswith("error:")
+    assert p.stdout == "" and not doc.exists()

@@ -164,12 +164,20 @@ def _place_frames(ckpt, src_dir, out, in_place, name, warnings):
 
 # ------------------------------------------------------------------------------------ metadata
 def _git_commit():
+    """The source tree's commit; "+dirty" appended when tracked files differ from it (the run is then not
+    reproducible from the commit alone)."""
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     if not os.path.exists(os.path.join(root, ".git")):
         return None
     try:
         r = subprocess.run(["git", "-C", root, "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
-        return r.stdout.strip() or None if r.returncode == 0 else None
+        commit = r.stdout.strip() or None if r.returncode == 0 else None
+        if commit:
+            d = subprocess.run(["git", "-C", root, "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=5)
+            if d.returncode == 0 and d.stdout.strip():
+                commit += "+dirty"
+        return commit
     except (OSError, subprocess.SubprocessError):
         return None
 

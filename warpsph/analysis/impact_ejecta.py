@@ -161,6 +161,12 @@ def write_deposit_csv(path, deposit):
     return os.fspath(path)
 
 
+def _central(shock, part, criterion):
+    """The central value of a shock-budget triple (low, central, high), or None where it is absent."""
+    t = (shock.get(part) or {}).get(criterion)
+    return t[1] if t else None
+
+
 def _lch(t):
     """'low / central / high' of a (low, central, high) triple."""
     return " / ".join(_g(v) for v in t)
@@ -209,8 +215,9 @@ def ejecta_markdown(ej, thesis_dust=None):
               "dust cloud carried by the atmosphere, neither of which is modelled here (no vapour phase, "
               "no atmosphere).  Ejecta launched faster than the run resolves (the early jetting near the "
               f"contact point) are also missing; at this impact speed ({_g(sc['U'], 1e3)} km/s) "
-              f"{_g(sh.get('vapour_mass'))} kg of the run's material is shocked above the vaporisation "
-              f"criterion (the shock table below); none of it is treated as vapour here.", ""]
+              f"{_g(sh.get('vapour_mass'))} kg of the ejecta ({_g(_central(sh, 'all', 'incipient_vaporisation'))} "
+              f"kg of all material) are shocked above the incipient-vaporisation pressure (the shock table "
+              f"below); none of it is treated as vapour here.", ""]
     L += ["### Budgets from the flights", "",
           "| Quantity [kg] | From the flights (launch records) | Thesis' method (snapshot, flat planet) |",
           "|---|---|---|"]
