@@ -219,15 +219,10 @@ def main(argv=None):
                          "written only with --doc")
     args = ap.parse_args(argv)
     from warpsph.errors import InputError
-    from warpsph.params import SOLVER_PARAMS, physics_options
-    by_name = {p.name: p for p in SOLVER_PARAMS}
+    from warpsph.params import SOLVER_PARAMS, parse_sets, physics_options
     S.PHYSICS.clear()
     try:
-        for item in args.sets:
-            k, _, val = item.partition("=")
-            if k not in by_name or not val:
-                raise InputError(f"--set {item!r}: expected NAME=VALUE with NAME one of {', '.join(by_name)}")
-            S.PHYSICS.update(physics_options({k: by_name[k].parse(val)}))
+        S.PHYSICS.update(physics_options(parse_sets(args.sets, SOLVER_PARAMS, "the catalogue (physics options)")))
         import warpsph as ws
         ws.Physics(**S.PHYSICS).validated()          # options that exclude each other: refused before any run
     except InputError as e:

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from warpsph.errors import InputError
-from warpsph.params import SOLVER_PARAMS, Param, physics_options, resolve
+from warpsph.params import SOLVER_PARAMS, Param, parse_sets, physics_options, resolve
 
 
 @dataclass
@@ -48,17 +48,7 @@ class Case:
     def parse_sets(self, items):
         """{name: value} from NAME=VALUE strings (the CLI's --set), each value parsed and checked by its Param;
         InputError (one line) for a malformed item or an unknown name."""
-        by_name = {p.name: p for p in self.all_params()}
-        values = {}
-        for item in items:
-            if "=" not in item:
-                raise InputError(f"--set {item!r} is not of the form NAME=VALUE")
-            k, val = item.split("=", 1)
-            k = k.strip()
-            if k not in by_name:
-                raise InputError(f"unknown parameter {k!r} for case {self.name} (known: {', '.join(by_name)})")
-            values[k] = by_name[k].parse(val)
-        return values
+        return parse_sets(items, self.all_params(), f"case {self.name}")
 
     def scene(self, **overrides):
         """The Scene this case builds for the given parameter values (defaults otherwise)."""

@@ -135,3 +135,19 @@ SOLVER_NAMES = [p.name for p in SOLVER_PARAMS]
 def physics_options(values):
     """The Physics keyword arguments among resolved parameter values."""
     return {k: values[k] for k in SOLVER_NAMES if k in values}
+
+
+def parse_sets(items, params, owner):
+    """{name: value} from NAME=VALUE strings (the CLI's --set), each value parsed and checked by its Param of
+    `params`; InputError (one line) for a malformed item or a name unknown to `owner` (words for the message)."""
+    by_name = {p.name: p for p in params}
+    values = {}
+    for item in items:
+        if "=" not in item:
+            raise InputError(f"--set {item!r} is not of the form NAME=VALUE")
+        k, val = item.split("=", 1)
+        k = k.strip()
+        if k not in by_name:
+            raise InputError(f"unknown parameter {k!r} for {owner} (known: {', '.join(by_name)})")
+        values[k] = by_name[k].parse(val)
+    return values
