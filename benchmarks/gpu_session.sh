@@ -27,6 +27,8 @@
 # rz [kt]: the CUDA suite, [kt_impact (r, z) at 80,] the (r, z) bar at 80 / 160 / 320 across (benchmarks/bar_study.py).
 # issue10: the CUDA suite and the (r, z) throughput before/after (benchmarks/out/before: 79ce2ab); kt80rz: kt_impact (r, z) at 80;
 # collins_map: the Collins preset unconfined at resolution 6, its deposit-map inputs back;
+# consistent: the opt-in pair_energy=consistent on a card (its CUDA-suite test and kt_impact (r, z) at 80);
+# kt3dlim: the vertical 3D kt_impact at 16 with av_limiter=van_leer (the limiter stage's first run alone);
 # limiter: the limited viscosity (--set av_limiter=van_leer) in 3D: iron_bar at 40 and 80 across, kt_impact vertical at 16.
 # Everything lands under $OUT; the last lines printed are the tables.  (The calls of 2026-12-15 and their
 # results: benchmarks/results/gpu_issue14_h100.md.)
@@ -199,6 +201,20 @@ case $stage in
     tar --exclude checkpoints --exclude frames -czf - -C /tmp c20u6 | split -b 15m - "$OUT/c20u6.tgz.part"
     ls -la "$OUT"
     ;;
+  consistent)  # issue 10 section 16.8 on a card: the opt-in pair_energy=consistent in the CUDA suite's opt-in bar
+               # (CPU against CUDA) and kt_impact (r, z) at resolution 80 with it
+    cuda_suite opt_in
+    timeout 230 python3 -m warpsph.cases kt_impact --device cuda:0 --resolution 80 --set pair_energy=consistent \
+      --no-frames --quiet --out /tmp/kt80_pc --overwrite > "$OUT/kt80_consistent.log" 2>&1
+    echo "kt 80 consistent rc=$?"; grep "^kt_impact:" "$OUT/kt80_consistent.log"
+    for f in summary.json report.md report.json; do cp /tmp/kt80_pc/$f "$OUT/kt80_consistent_$f" 2>/dev/null; done
+    ;;
+  kt3dlim)  # the vertical 3D kt_impact at 16 with the limited viscosity (the limiter stage's first run, alone), the
+            # 3D side of issue 16's vertical check with av_limiter=van_leer (docs/axisymmetric.md 16.9)
+    timeout 200 python3 -m warpsph.cases kt_impact --device cuda:0 --set geometry=3d --set av_limiter=van_leer \
+      --resolution 16 --no-frames --quiet --out /tmp/ktlim3d --overwrite > "$OUT/ktlim3d_16.log" 2>&1
+    echo "kt 3d 16 rc=$?"; grep "^kt_impact:" "$OUT/ktlim3d_16.log"; cp /tmp/ktlim3d/summary.json "$OUT/ktlim3d_16_summary.json"
+    ;;
   limiter)  # the limited viscosity (av_limiter=van_leer) in 3D: the vertical kt_impact at 16, the bar at 40 and 80 across
     timeout 200 python3 -m warpsph.cases kt_impact --device cuda:0 --set geometry=3d --set av_limiter=van_leer \
       --resolution 16 --no-frames --quiet --out /tmp/ktlim3d --overwrite > "$OUT/ktlim3d_16.log" 2>&1
@@ -210,6 +226,6 @@ case $stage in
     done
     ;;
   *)
-    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, issue10, kt80rz, collins_map, limiter)"; exit 2
+    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, issue10, kt80rz, collins_map, consistent, kt3dlim, limiter)"; exit 2
     ;;
 esac
