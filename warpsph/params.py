@@ -118,7 +118,8 @@ SOLVER_PARAMS = [
                "charged with each particle's own pressure (own: Price 2012; same total energy, keeps u from being "
                "drained by neighbours' pressures: docs/axisymmetric.md section 10), or consistent: own, and in "
                "(r, z) the continuity equation on the same radius-weighted divergence and the axis column's "
-               "tension self-force removed (experimental: docs/axisymmetric.md section 16.8)"),
+               "tension self-force removed (experimental: docs/axisymmetric.md section 16.8; with "
+               "hoop_terms=consistent the Taylor bar at 10 across stops on a guard, section 16.9)"),
     Param("gradient", "standard", kind="choice", choices=("standard", "corrected"),
           help="velocity gradient and stress force: standard SPH (default) or the corrected (normalised) "
                "kernel gradient with its energy-consistent force (issue 10, experimental: docs/axisymmetric.md)"),
