@@ -71,6 +71,9 @@ class Spec:
     pair_energy: str = "symmetric"     # pressure work split: "symmetric" (thesis eq. 4-[14]) | "own" (kernels/terms.py)
     #                                    | "consistent" (own; in (r, z) with its continuity gradient: kernels/axisym.py)
     corrected: bool = False            # corrected kernel gradient B_i grad W in L and the stress force (kernels/correction.py)
+    hoop_moment: float = 1.0           # axisymmetric exact hoop terms x this (Physics.hoop_terms = "lattice": the
+    #                                    lattice gradient moment M, warpsph/initial.py lattice_gradient_moment)
+    hydrostatic_images: bool = False   # image pressure continued hydrostatically (Physics.image_pressure)
     av_limiter: bool = False           # viscosity on the limited velocity reconstruction (kernels/terms.py)
     extra_fields: tuple = ()           # optional declared fields the scene asks for (kernels/fields.py)
 
@@ -172,6 +175,7 @@ def build_passes(spec: Spec):
     # out (kernels/axisym.py; docs/axisymmetric.md 16.8)
     rz_consistent = own_energy and spec.pair_energy == "consistent" and axisym and not summation
     visc_pair = ax.viscosity_rz3d_pair if visc3d else T.monaghan_viscosity
+    HM = float(spec.hoop_moment)     # Physics.hoop_terms = "lattice" (1: the exact or the consistent terms)
     wf, dwf = kern.f, kern.df
 
     # Pairs of particles in different contact groups, and pairs with an image behind a rigid wall, count
@@ -297,7 +301,10 @@ def build_passes(spec: Spec):
             Bi = cg.correction_matrix(Msum, rho, wp.static(planar), real(wp.static(cg.DET_MIN)))
             Wk.B[i] = mat_sym(Bi)
             Lg = cg.corrected_gradient(Lg, Bi)
-        Lg[2, 2] = Lg[2, 2] + hoop_rate(xi, vi, kvec / rho)
+        if wp.static(HM != 1.0):
+            Lg[2, 2] = Lg[2, 2] + real(wp.static(HM)) * hoop_rate(xi, vi, kvec / rho)
+        else:
+            Lg[2, 2] = Lg[2, 2] + hoop_rate(xi, vi, kvec / rho)
         if wp.static(spec.av_limiter):
             Wk.D[i] = mat_sym(Lg)          # the strain rate of pass 2's velocity reconstruction (kernels/terms.py)
         if wp.static(not summation):
@@ -322,6 +329,8 @@ def build_passes(spec: Spec):
                 # with the hoop force's grad r
                 Lw = Lreal / rho
                 Lw[2, 2] = hoop_rate(xi, vi, ax.hoop_grad_r(xi, kvec / rho, C.support))
+                if wp.static(HM != 1.0):
+                    Lw[2, 2] = real(wp.static(HM)) * Lw[2, 2]
                 eps_w, spin_w = strain_rate_and_spin(Lw)
                 if wp.static(not consistent):
                     if xi[0] > real(0.5) * C.support:
@@ -414,6 +423,11 @@ def build_passes(spec: Spec):
                         vj = image_vector(F.v[j], mask, C)
                         vij = vi - vj
                         Pj = Wk.P[j]
+                        if wp.static(spec.gravity and spec.hydrostatic_images):
+                            if mask != 0:
+                                # image_pressure = "hydrostatic": the image's pressure continued along gravity
+                                # (Adami, Hu & Adams 2012 eq. 27 at rest; docs/axisymmetric.md 16.11)
+                                Pj = Pj + F.r[RHO, j] * wp.dot(C.gravity, image_point(xj, mask, C) - xj)
                         Sj = image_tensor(sym_mat(F.S[j]), mask, C)
                         if pair_counts(i, j, mask, grp, C, rij, vij, Pi, Si, Pj, Sj):
                             r = wp.sqrt(r2)
@@ -480,6 +494,11 @@ def build_passes(spec: Spec):
                             if wp.static(spec.xsph):
                                 xsph += T.xsph_term(mu_j, rhoi, rhoj, wf(q), C.wnorm, vij)
         hf, hdu = hoop_force(xi, vi, Phoop, Shoop, rhoi, ax.hoop_grad_r(xi, kvec / rhoi, C.support))
+        if wp.static(HM != 1.0):
+            # hoop_terms = "lattice": the hoop force and its work x M, as the pair sums' radial pressure force sees a
+            # uniform P (a lattice cylinder then balances radially; docs/axisymmetric.md 16.11)
+            hf = real(wp.static(HM)) * hf
+            hdu = real(wp.static(HM)) * hdu
         acc += hf
         if wp.static(rz_consistent):
             sf, sdu = ax.axis_tension_self_force(xi, vi, Phoop, rhoi, sgw, C.support)

@@ -112,6 +112,32 @@ def test_uniform_pressure_is_balanced_to_round_off_away_from_the_axis():
     assert np.max(np.abs(o["a"][near])) < 0.05 * scale
 
 
+def test_lattice_hoop_terms_balance_a_uniformly_pressurised_lattice():
+    """Physics(hoop_terms="lattice") (opt-in, docs/axisymmetric.md 16.11): on a lattice the radius-weighted pair
+    sums see a uniform P's radial force as the lattice gradient moment M times the exact -P/(rho r) (warpsph/initial.py
+    `lattice_gradient_moment`, 0.9908 for the cubic at h = 1.2 dx), so the hoop force x M balances it at every
+    interior particle, the axis column included (the axis images continue the lattice).  The lattice is kept and the
+    mass scaled, as the lithostatic initializer does.  Bound 1e-8 P/(rho h): M is computed by central differences of
+    the kernel with a step of 1e-7 (its error ~1e-10).  The exact hoop terms miss it by 1 % of P/(rho r)."""
+    s = 0.99
+
+    def init(arr, scene):
+        arr["m"][:] /= s ** 3
+        arr["rho"][:] = 1000.0 / s ** 3
+    fluid = ws.Material("fluid", 1000.0, ws.LinearEOS(K=1e9))
+    got = {}
+    for hoop in ("lattice", "exact"):
+        ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, hoop_terms=hoop)
+        sim, x, o = lattice("axisymmetric", init, mat=fluid, physics=ph)
+        inner = (x[:, 0] < R - 2.5 * sim.h) & (x[:, 1] < H - 2.5 * sim.h)
+        assert (inner & (x[:, 0] < 0.5 * sim.support)).sum() > 10
+        scale = 1e9 * (1 / s ** 3 - 1) / (1000.0 * sim.h)
+        got[hoop] = np.abs(o["a"][inner]).max() / scale
+    print(got)
+    assert got["lattice"] < 1e-8
+    assert got["exact"] > 1e-3
+
+
 def random_stressed_state(d, seed=1):
     """Initializer: random velocity perturbation (30 m/s), density (1e-3) and deviatoric stress (1e8 Pa;
     in 2D no out-of-plane shear) for the semi-discrete energy checks."""

@@ -161,15 +161,19 @@ LITHO_RESOLUTION = 8     # the lithostatic checks' resolution (the case's defaul
 
 
 @pytest.mark.slow
-def test_lithostatic_target_stays_at_rest(tmp_path):
+@pytest.mark.parametrize("physics", [{}, dict(hoop_terms="lattice", image_pressure="hydrostatic")],
+                         ids=["default", "lattice_hydrostatic"])
+def test_lithostatic_target_stays_at_rest(tmp_path, physics):
     """The default target without the impactor: max speed < 1 m/s over 60 s of simulated time and the
     surface does not drift (mean top-row displacement < 1 % of the default dx, 9.4 m).  Run at resolution 8
     (8x cheaper than the default 16): the settling does not depend on it -- measured max speed 0.951 m/s and
     drift 8.5 m at 8, 0.948 m/s and 8.0 m at 16 -- and neither does the failure it guards against: the profile
     integrated with g instead of g / M (M the lattice gradient moment, warpsph/initial.py) gives 3.0 m/s and
-    97 m at 8."""
+    97 m at 8.  With the opt-in hoop_terms = "lattice" and image_pressure = "hydrostatic" (docs/axisymmetric.md 16.11:
+    the exact hoop force and the mirrored wall images leave 17 m/s^2 and 5 m/s^2 of imbalance at t = 0) the max
+    speed is 0.005 m/s at 8 and the relaxed target's u_min -39 J/kg (default -4.5e3)."""
     dx_default = KT.scene().dx
-    sc = KT.scene(resolution=LITHO_RESOLUTION)
+    sc = KT.scene(resolution=LITHO_RESOLUTION, **physics)
     sc.bodies = sc.bodies[:1]
     dx = sc.dx
     rows = ws.run(sc, out=str(tmp_path / "litho"), t_end=60.0, frames=12, quiet=True, write_frames=False,

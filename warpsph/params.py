@@ -106,9 +106,16 @@ SOLVER_PARAMS = [
     Param("as_eps", 0.3, "1", lo=0.0, hi=1.0, help="artificial-stress epsilon"),
     Param("as_n", 4.0, "1", lo=1.0, hi=10.0, help="artificial-stress exponent n"),
     Param("xsph", 0.0, "1", lo=0.0, hi=1.0, help="XSPH epsilon (0 = off)"),
-    Param("hoop_terms", "exact", kind="choice", choices=("exact", "consistent"),
-          help="axisymmetric hoop terms: exact v_r/r (default) or normalised with the SPH grad r "
-               "(issue 10, experimental: docs/axisymmetric.md)"),
+    Param("hoop_terms", "exact", kind="choice", choices=("exact", "consistent", "lattice"),
+          help="axisymmetric hoop terms: exact v_r/r (default); consistent: normalised with each particle's SPH "
+               "grad r (issue 10, experimental: docs/axisymmetric.md); lattice: the exact terms x the kernel's lattice "
+               "gradient moment M (0.9908 for the cubic spline at h = 1.2 dx), as the pair sums see a linear field on "
+               "the initial lattice, so that a lithostatic or uniformly pressurised lattice is in radial balance "
+               "(opt-in: in shocked, compressed material M differs; docs/axisymmetric.md section 16.11)"),
+    Param("image_pressure", "mirrored", kind="choice", choices=("mirrored", "hydrostatic"),
+          help="pressure of a mirror or wall image: its particle's (default) or continued hydrostatically, "
+               "P + rho g . (x_image - x) (Adami, Hu & Adams 2012, J. Comput. Phys. 231, 7057, eq. 27 at rest), so "
+               "that a layer on a wall under gravity is supported (docs/axisymmetric.md section 16.11)"),
     Param("viscosity_rz", "2d", kind="choice", choices=("2d", "3d"),
           help="axisymmetric artificial viscosity: the (r, z) pair sum, a 2D viscosity (default), or its reduction "
                "of the 3D continuum limit: in-plane x (4/5, 24/35) and a hoop viscosity of converging rings "

@@ -226,7 +226,11 @@ class Physics:
     gravity: tuple = (0.0, 0.0, 0.0)  # uniform gravitational acceleration [m/s^2]
     damping: float = 0.0              # velocity damping rate 1/tau [1/s] (relaxation only; not physical)
     precision: str = "fp64"           # fp64 | fp32
-    hoop_terms: str = "exact"         # axisymmetric hoop terms: exact | consistent (docs/axisymmetric.md)
+    hoop_terms: str = "exact"         # axisymmetric hoop terms: exact v_r/r | consistent (normalised with the SPH
+    #                                   grad r, docs/axisymmetric.md) | lattice (the exact terms x the kernel's lattice
+    #                                   gradient moment M: docs/axisymmetric.md section 16.11)
+    image_pressure: str = "mirrored"  # pressure of a mirror/wall image: mirrored (its particle's) | hydrostatic
+    #                                   (+ rho g . (x_image - x), Adami, Hu & Adams 2012; section 16.11)
     viscosity_rz: str = "2d"          # axisymmetric artificial viscosity: 2d (the (r, z) pair sum) | 3d (its
     #                                   reduction of the 3D continuum limit, opt-in: docs/axisymmetric.md section 9)
     pair_energy: str = "symmetric"    # pressure work of a pair: symmetric (half each, thesis eq. 4-[14]) | own
@@ -258,7 +262,8 @@ class Physics:
         need(len(self.launch_axis) in (1, 2) and all(isfinite(float(a)) for a in self.launch_axis), "launch_axis",
              "one (2D: x) or two (3D: x, y) finite coordinates in m")
         need(self.integrator in ("kdk", "rk4"), "integrator", "kdk, rk4")
-        need(self.hoop_terms in ("exact", "consistent"), "hoop_terms", "exact, consistent")
+        need(self.hoop_terms in ("exact", "consistent", "lattice"), "hoop_terms", "exact, consistent, lattice")
+        need(self.image_pressure in ("mirrored", "hydrostatic"), "image_pressure", "mirrored, hydrostatic")
         need(self.gradient in ("standard", "corrected"), "gradient", "standard, corrected")
         need(self.viscosity_rz in ("2d", "3d"), "viscosity_rz", "2d, 3d")
         need(self.av_limiter in ("none", "van_leer"), "av_limiter", "none, van_leer")
@@ -267,7 +272,7 @@ class Physics:
              "symmetric or own with density_method = summation (consistent changes the continuity equation)")
         need(self.gradient == "standard" or self.pair_energy == "symmetric", "pair_energy",
              "symmetric with gradient = corrected (the corrected gradient books the pressure work locally)")
-        need(self.gradient == "standard" or self.hoop_terms == "exact", "gradient",
+        need(self.gradient == "standard" or self.hoop_terms != "consistent", "gradient",
              "standard with hoop_terms = consistent (the corrected gradient keeps the exact hoop terms)")
         need(self.density_method in ("continuity", "summation"), "density_method", "continuity, summation")
         need(self.precision in ("fp64", "fp32"), "precision", "fp64, fp32")

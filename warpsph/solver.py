@@ -86,6 +86,16 @@ def resolve_device(device):
     return str(d)
 
 
+def _hoop_moment(ph, geometry):
+    """The factor of the exact hoop terms: the kernel's lattice gradient moment M for hoop_terms = "lattice" in (r, z)
+    (the pair sums see a linear field times M on the scene's lattice, warpsph/initial.py), else 1."""
+    if geometry != geo.AXISYMMETRIC or ph.hoop_terms != "lattice" or ph.gradient == "corrected":
+        return 1.0      # the corrected gradient divides the lattice moment out (B = M^-1): its hoop terms stay exact
+    from .initial import lattice_gradient_moment
+    from .kernels.smoothing import KERNELS
+    return lattice_gradient_moment(KERNELS[ph.kernel], ph.h_over_dx, 2)
+
+
 def scene_spec(scene):
     """The frozen physics description that selects the compiled kernels."""
     ph = scene.physics
@@ -118,6 +128,8 @@ def scene_spec(scene):
                 n_mirrors=len(scene.mirrors()), corrected=ph.gradient == "corrected",
                 visc_rz3d=geo.is_axisymmetric(geometry) and ph.viscosity_rz == "3d",
                 pair_energy=ph.pair_energy,
+                hoop_moment=_hoop_moment(ph, geometry),
+                hydrostatic_images=ph.image_pressure == "hydrostatic",
                 av_limiter=ph.av_limiter == "van_leer" and (ph.av_alpha > 0 or ph.av_beta > 0),
                 contact=len({b.group for b in scene.bodies}) > 1 or scene.wall_mask() != 0)
 

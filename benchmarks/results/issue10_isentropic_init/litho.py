@@ -4,7 +4,9 @@ import numpy as np, sys
 import warpsph as ws
 from warpsph import cases
 KT = cases.get("kt_impact")
-sc = KT.scene(resolution=int(sys.argv[2]) if len(sys.argv) > 2 else 8); sc.bodies = sc.bodies[:1]; dx = sc.dx
+import os
+OPTS = dict(kv.split("=", 1) for kv in os.environ.get("OPTS", "").split(",") if kv)   # e.g. hoop_terms=lattice,image_pressure=hydrostatic
+sc = KT.scene(resolution=int(sys.argv[2]) if len(sys.argv) > 2 else 8, **OPTS); sc.bodies = sc.bodies[:1]; dx = sc.dx
 def tr(snap, sim):
     v = np.sqrt((snap["v"] ** 2).sum(1)); k = int(v.argmax()); x0 = sim.arrays0["x"]
     return dict(vmax=float(v.max()), r=float(x0[k,0]), z=float(x0[k,1]), u=float(snap["u"][k]), umin=float(snap["u"].min()))

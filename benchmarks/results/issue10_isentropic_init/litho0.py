@@ -4,7 +4,9 @@ import numpy as np, sys
 import warpsph as ws
 from warpsph import cases
 KT = cases.get("kt_impact")
-sc = KT.scene(resolution=int(sys.argv[1]) if len(sys.argv) > 1 else 8); sc.bodies = sc.bodies[:1]; dx = sc.dx
+import os
+OPTS = dict(kv.split("=", 1) for kv in os.environ.get("OPTS", "").split(",") if kv)   # e.g. hoop_terms=lattice,image_pressure=hydrostatic
+sc = KT.scene(resolution=int(sys.argv[1]) if len(sys.argv) > 1 else 8, **OPTS); sc.bodies = sc.bodies[:1]; dx = sc.dx
 print('relax', KT.values().get('relax_time'), 'dx', dx)
 from warpsph.solver import Simulation
 sim = Simulation(sc, "cpu")

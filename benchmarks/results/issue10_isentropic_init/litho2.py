@@ -4,7 +4,9 @@ import numpy as np, sys
 import warpsph as ws
 from warpsph import cases
 KT = cases.get("kt_impact")
-sc = KT.scene(resolution=8); sc.bodies = sc.bodies[:1]; dx = sc.dx
+import os
+OPTS = dict(kv.split("=", 1) for kv in os.environ.get("OPTS", "").split(",") if kv)   # e.g. hoop_terms=lattice,image_pressure=hydrostatic
+sc = KT.scene(resolution=8, **OPTS); sc.bodies = sc.bodies[:1]; dx = sc.dx
 def tr(snap, sim):
     v = np.sqrt((snap["v"] ** 2).sum(1)); x0 = sim.arrays0["x"]
     ax = x0[:,0] < dx
