@@ -190,6 +190,17 @@ def build_passes(spec: Spec):
             return True
         return T.pressing(rij, vij, Pi, Si, Pj, Sj)
 
+    # The pressure of j's image across the mask's planes: j's own, or with Physics.image_pressure = "hydrostatic"
+    # continued along gravity, P_j + rho_j g . (x_image - x_j) (Adami, Hu & Adams 2012, J. Comput. Phys. 231, 7057,
+    # eq. 27 at rest: a layer on a wall under gravity is supported; zero for planes parallel to g, in (r, z) the
+    # axis with g along z); the same in every pass, so that the pressing test counts the same pairs.
+    @wp.func
+    def image_pressure(P: real, rho: real, x: vec3, mask: int, C: Consts):
+        if wp.static(spec.gravity and spec.hydrostatic_images):
+            if mask != 0:
+                return P + rho * wp.dot(C.gravity, image_point(x, mask, C) - x)
+        return P
+
     @wp.func
     def set_eos(i: int, rho: real, u: real, mid: int, matp: wp.array2d(dtype=real), Wk: Work,
                 flags: wp.array(dtype=wp.int32)):
@@ -258,7 +269,8 @@ def build_passes(spec: Spec):
                         else:
                             rij = image_vector(d, mask, C)   # x_i - image(x_j)
                             vj = image_vector(F.v[j], mask, C)
-                            if pair_counts(i, j, mask, grp, C, rij, vi - vj, Pi, Si, Wk.P[j],
+                            if pair_counts(i, j, mask, grp, C, rij, vi - vj, Pi, Si,
+                                           image_pressure(Wk.P[j], F.r[RHO, j], xj, mask, C),
                                            image_tensor(sym_mat(F.S[j]), mask, C)):
                                 r = wp.sqrt(r2)
                                 q = r * C.inv_h
@@ -422,12 +434,7 @@ def build_passes(spec: Spec):
                         rij = image_vector(d, mask, C)
                         vj = image_vector(F.v[j], mask, C)
                         vij = vi - vj
-                        Pj = Wk.P[j]
-                        if wp.static(spec.gravity and spec.hydrostatic_images):
-                            if mask != 0:
-                                # image_pressure = "hydrostatic": the image's pressure continued along gravity
-                                # (Adami, Hu & Adams 2012 eq. 27 at rest; docs/axisymmetric.md 16.11)
-                                Pj = Pj + F.r[RHO, j] * wp.dot(C.gravity, image_point(xj, mask, C) - xj)
+                        Pj = image_pressure(Wk.P[j], F.r[RHO, j], xj, mask, C)
                         Sj = image_tensor(sym_mat(F.S[j]), mask, C)
                         if pair_counts(i, j, mask, grp, C, rij, vij, Pi, Si, Pj, Sj):
                             r = wp.sqrt(r2)

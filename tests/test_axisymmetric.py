@@ -112,13 +112,29 @@ def test_uniform_pressure_is_balanced_to_round_off_away_from_the_axis():
     assert np.max(np.abs(o["a"][near])) < 0.05 * scale
 
 
+@pytest.mark.parametrize("kernel,h_factor", [("cubic", 1.2), ("wendland", 2.2), ("gaussian", 1.0), ("cubic", 2.0)])
+def test_lattice_gradient_moment_is_near_one(kernel, h_factor):
+    """warpsph/initial.py `lattice_gradient_moment` (the lithostatic profile's g / M and hoop_terms = "lattice"): the
+    lattice sum of x_z dW/dz over the neighbours within the support (r < support, as the pair sums count them) is the
+    lattice quadrature of the continuum moment, exactly 1 for a normalised kernel, so within a few % of it at h >= dx;
+    bound 5 %.  (Before the fix the central difference straddled the Gaussian's truncation at 3h, where a lattice
+    point lies at h = 1 dx: M = 1180.)"""
+    from warpsph.initial import lattice_gradient_moment
+    from warpsph.kernels.smoothing import KERNELS
+    for dim in (2, 3):
+        M = lattice_gradient_moment(KERNELS[kernel], h_factor, dim)
+        assert abs(M - 1) < 0.05, (dim, M)
+
+
 def test_lattice_hoop_terms_balance_a_uniformly_pressurised_lattice():
     """Physics(hoop_terms="lattice") (opt-in, docs/axisymmetric.md 16.11): on a lattice the radius-weighted pair
     sums see a uniform P's radial force as the lattice gradient moment M times the exact -P/(rho r) (warpsph/initial.py
     `lattice_gradient_moment`, 0.9908 for the cubic at h = 1.2 dx), so the hoop force x M balances it at every
     interior particle, the axis column included (the axis images continue the lattice).  The lattice is kept and the
     mass scaled, as the lithostatic initializer does.  Bound 1e-8 P/(rho h): M is computed by central differences of
-    the kernel with a step of 1e-7 (its error ~1e-10).  The exact hoop terms miss it by 1 % of P/(rho r)."""
+    the kernel with a step of 1e-7, off by ~3e-10, which times h/r (up to 2.4 at the axis column) is the measured
+    7e-10 (a rounding-level bound would need an analytic kernel derivative).  The exact hoop terms miss it by 1 % of
+    P/(rho r) (2.1e-2 of P/(rho h) at the axis column)."""
     s = 0.99
 
     def init(arr, scene):
@@ -165,13 +181,14 @@ def energy_rates(sc):
     return np.sum(m * np.einsum("ij,ij->i", v, a)), np.sum(m * du), np.sum(m * np.abs(du)), m, a
 
 
-def test_hoop_terms_are_energy_compatible_off_the_axis():
+@pytest.mark.parametrize("hoop", ["consistent", "lattice"])
+def test_hoop_terms_are_energy_compatible_off_the_axis(hoop):
     """Semi-discrete energy: sum_i m_i (v_i . a_i + du_i/dt) = 0 to round-off for a ring well away from
     the axis (no axis images) with strength, pressure and a general velocity field: the pair terms are
-    compatible (as in 3D, tests/test_wall_axisym.py) and the new hoop force does exactly the work booked
-    in du/dt, per particle."""
+    compatible (as in 3D, tests/test_wall_axisym.py) and the hoop force (normalised, or the lattice one's x M on its
+    pressure and deviatoric parts) does exactly the work booked in du/dt, per particle."""
     mat = ws.Material("el", 7850.0, ws.MieGruneisen(3630.0, 1.8, 1.81), shear_modulus=80e9)
-    sc = ws.Scene(geometry="axisymmetric", dx=0.5e-3, physics=ws.Physics(hoop_terms="consistent"))
+    sc = ws.Scene(geometry="axisymmetric", dx=0.5e-3, physics=ws.Physics(hoop_terms=hoop))
     sc.add_body(ws.Rectangle(5e-3, 10e-3, 0.0, 10e-3), mat, velocity=(0, -100.0, 0))
     sc.initializers.append(random_stressed_state(2))
     ke_rate, u_rate, u_scale, _, _ = energy_rates(sc)
@@ -179,7 +196,7 @@ def test_hoop_terms_are_energy_compatible_off_the_axis():
     assert abs(ke_rate + u_rate) < 1e-11 * u_scale
 
 
-@pytest.mark.parametrize("hoop", ["exact", "consistent"])
+@pytest.mark.parametrize("hoop", ["exact", "consistent", "lattice"])
 def test_hoop_viscosity_is_energy_compatible_off_the_axis(hoop):
     """The same check with viscosity_rz = "3d" (docs/axisymmetric.md section 9): the scaled pair viscosity stays
     pair-compatible and the hoop viscosity of converging rings does exactly the work booked in du/dt, per particle

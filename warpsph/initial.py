@@ -50,10 +50,15 @@ def lattice_gradient_moment(kernel, h_over_dx, dim):
     g = np.arange(-n, n + 1, dtype=float)
     pts = np.stack(np.meshgrid(*([g] * dim), indexing="ij"), -1).reshape(-1, dim)
     r = np.linalg.norm(pts, axis=1)
-    pts, r = pts[r > 0], r[r > 0]
     q = r / h_over_dx
+    keep = (r > 0) & (q < kernel.support)       # the pair sums' neighbours: r < support (kernels/passes.py)
+    pts, r, q = pts[keep], r[keep], q[keep]
     e = 1e-7
-    df = (kernel.f_np(q + e) - kernel.f_np(q - e)) / (2 * e)
+    # central differences, one-sided where q + e would cross the support (a kernel truncated with a jump there,
+    # the Gaussian at 3h: the central difference across it gave M ~ 1e3 for a lattice point at q = 3 exactly)
+    inside = q + e < kernel.support
+    df = np.where(inside, (kernel.f_np(np.minimum(q + e, kernel.support - e)) - kernel.f_np(q - e)) / (2 * e),
+                  (kernel.f_np(q) - kernel.f_np(q - e)) / e)
     grad = (kernel.sigma(dim) / h_over_dx ** (dim + 1) * df / r)[:, None] * (-pts)
     return float(np.sum(pts[:, -1] * grad[:, -1]))
 

@@ -111,11 +111,13 @@ SOLVER_PARAMS = [
                "grad r (issue 10, experimental: docs/axisymmetric.md); lattice: the exact terms x the kernel's lattice "
                "gradient moment M (0.9908 for the cubic spline at h = 1.2 dx), as the pair sums see a linear field on "
                "the initial lattice, so that a lithostatic or uniformly pressurised lattice is in radial balance "
-               "(opt-in: in shocked, compressed material M differs; docs/axisymmetric.md section 16.11)"),
+               "(opt-in: in shocked, compressed material M differs; with gradient=corrected the exact terms, whose "
+               "B already divides M out; docs/axisymmetric.md section 16.11)"),
     Param("image_pressure", "mirrored", kind="choice", choices=("mirrored", "hydrostatic"),
           help="pressure of a mirror or wall image: its particle's (default) or continued hydrostatically, "
                "P + rho g . (x_image - x) (Adami, Hu & Adams 2012, J. Comput. Phys. 231, 7057, eq. 27 at rest), so "
-               "that a layer on a wall under gravity is supported (docs/axisymmetric.md section 16.11)"),
+               "that a layer on a wall under gravity is supported (no effect without gravity; docs/axisymmetric.md "
+               "section 16.11)"),
     Param("viscosity_rz", "2d", kind="choice", choices=("2d", "3d"),
           help="axisymmetric artificial viscosity: the (r, z) pair sum, a 2D viscosity (default), or its reduction "
                "of the 3D continuum limit: in-plane x (4/5, 24/35) and a hoop viscosity of converging rings "

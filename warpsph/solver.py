@@ -107,6 +107,9 @@ def scene_spec(scene):
                          "is driven by the continuity rate)")
     if any(m.porous for m in mats) and any(m.fracture is not None for m in mats):
         raise InputError("fracture (GradyKipp) and a porous material (EpsAlpha) in one scene are not combined yet")
+    if geo.is_axisymmetric(geometry) and ph.gravity[0] != 0:
+        raise InputError("axisymmetric geometry takes gravity along the axis only (gravity[0] must be 0: a radial "
+                         "component breaks the rotational symmetry)")
     if ph.gradient == "corrected" and any(m.fracture is not None for m in mats):
         raise InputError("the corrected gradient (gradient = 'corrected') and fracture (GradyKipp) are not combined "
                          "yet (the damaged stress would need its work in pass 1)")
