@@ -96,12 +96,16 @@ KT_SMALL = dict(resolution=4, write_frames=False)
 
 
 @pytest.mark.slow
-def test_kt_impact_cpu_vs_cuda_early_state(tmp_path):
+@pytest.mark.parametrize("physics", [{}, dict(hoop_terms="lattice", image_pressure="hydrostatic")],
+                         ids=["default", "lattice_hydrostatic"])
+def test_kt_impact_cpu_vs_cuda_early_state(tmp_path, physics):
+    """The axisymmetric kt_impact early state on both devices; also with the opt-in hoop_terms = "lattice" and
+    image_pressure = "hydrostatic" (docs/axisymmetric.md 16.11: the hoop factor and the image pressure of both passes)."""
     c = cases.get("kt_impact")
     out = {}
     for name, dev in (("cpu", "cpu"), ("gpu", GPU)):
         d = str(tmp_path / name)
-        c.run(out=d, device=dev, t_end=10.0, frames=2, **KT_SMALL)
+        c.run(out=d, device=dev, t_end=10.0, frames=2, **KT_SMALL, **physics)
         out[name] = read_checkpoint(os.path.join(d, "checkpoints", "checkpoint.h5"))
     A, B = out["cpu"], out["gpu"]
     assert A["attrs"]["step"] == B["attrs"]["step"]
