@@ -57,8 +57,7 @@ def lattice_gradient_moment(kernel, h_over_dx, dim):
     # central differences, one-sided where q + e would cross the support (a kernel truncated with a jump there,
     # the Gaussian at 3h: the central difference across it gave M ~ 1e3 for a lattice point at q = 3 exactly)
     inside = q + e < kernel.support
-    df = np.where(inside, (kernel.f_np(np.minimum(q + e, kernel.support - e)) - kernel.f_np(q - e)) / (2 * e),
-                  (kernel.f_np(q) - kernel.f_np(q - e)) / e)
+    df = np.where(inside, (kernel.f_np(q + e) - kernel.f_np(q - e)) / (2 * e), (kernel.f_np(q) - kernel.f_np(q - e)) / e)
     grad = (kernel.sigma(dim) / h_over_dx ** (dim + 1) * df / r)[:, None] * (-pts)
     return float(np.sum(pts[:, -1] * grad[:, -1]))
 
