@@ -68,6 +68,20 @@ def hoop_force_axisym(x: Any, v: Any, P: Any, S_thth: Any, rho: Any, k: Any):
     return f, -P * v[0] / (rho * r)
 
 
+def scaled_hoop_terms(hoop_rate, hoop_force, factor):
+    """The geometry's hoop rate and hoop force (with its work) x `factor` (Physics.hoop_terms = "lattice": the
+    kernel's lattice gradient moment M; docs/axisymmetric.md 16.11); v.f + du stays 0 per particle."""
+    @wp.func
+    def rate(x: Any, v: Any, k: Any):
+        return type(x[0])(factor) * hoop_rate(x, v, k)
+
+    @wp.func
+    def force(x: Any, v: Any, P: Any, S_thth: Any, rho: Any, k: Any):
+        f, du = hoop_force(x, v, P, S_thth, rho, k)
+        return type(P)(factor) * f, type(P)(factor) * du
+    return rate, force
+
+
 GEOMETRY_FUNCS = {
     PLANE: (weight_flat, hoop_rate_flat, hoop_force_flat),
     THREE_D: (weight_flat, hoop_rate_flat, hoop_force_flat),

@@ -175,7 +175,11 @@ def build_passes(spec: Spec):
     # out (kernels/axisym.py; docs/axisymmetric.md 16.8)
     rz_consistent = own_energy and spec.pair_energy == "consistent" and axisym and not summation
     visc_pair = ax.viscosity_rz3d_pair if visc3d else T.monaghan_viscosity
-    HM = float(spec.hoop_moment)     # Physics.hoop_terms = "lattice" (1: the exact or the consistent terms)
+    if spec.hoop_moment != 1.0:
+        # Physics.hoop_terms = "lattice": the exact hoop rate, force and work x M, as the pair sums see a uniform P's
+        # radial force on the lattice (a lithostatic or uniformly pressurised lattice then balances radially;
+        # docs/axisymmetric.md 16.11)
+        hoop_rate, hoop_force = geo.scaled_hoop_terms(hoop_rate, hoop_force, float(spec.hoop_moment))
     wf, dwf = kern.f, kern.df
 
     # Pairs of particles in different contact groups, and pairs with an image behind a rigid wall, count
@@ -313,10 +317,7 @@ def build_passes(spec: Spec):
             Bi = cg.correction_matrix(Msum, rho, wp.static(planar), real(wp.static(cg.DET_MIN)))
             Wk.B[i] = mat_sym(Bi)
             Lg = cg.corrected_gradient(Lg, Bi)
-        if wp.static(HM != 1.0):
-            Lg[2, 2] = Lg[2, 2] + real(wp.static(HM)) * hoop_rate(xi, vi, kvec / rho)
-        else:
-            Lg[2, 2] = Lg[2, 2] + hoop_rate(xi, vi, kvec / rho)
+        Lg[2, 2] = Lg[2, 2] + hoop_rate(xi, vi, kvec / rho)
         if wp.static(spec.av_limiter):
             Wk.D[i] = mat_sym(Lg)          # the strain rate of pass 2's velocity reconstruction (kernels/terms.py)
         if wp.static(not summation):
@@ -341,8 +342,6 @@ def build_passes(spec: Spec):
                 # with the hoop force's grad r
                 Lw = Lreal / rho
                 Lw[2, 2] = hoop_rate(xi, vi, ax.hoop_grad_r(xi, kvec / rho, C.support))
-                if wp.static(HM != 1.0):
-                    Lw[2, 2] = real(wp.static(HM)) * Lw[2, 2]
                 eps_w, spin_w = strain_rate_and_spin(Lw)
                 if wp.static(not consistent):
                     if xi[0] > real(0.5) * C.support:
@@ -501,11 +500,6 @@ def build_passes(spec: Spec):
                             if wp.static(spec.xsph):
                                 xsph += T.xsph_term(mu_j, rhoi, rhoj, wf(q), C.wnorm, vij)
         hf, hdu = hoop_force(xi, vi, Phoop, Shoop, rhoi, ax.hoop_grad_r(xi, kvec / rhoi, C.support))
-        if wp.static(HM != 1.0):
-            # hoop_terms = "lattice": the hoop force and its work x M, as the pair sums' radial pressure force sees a
-            # uniform P (a lattice cylinder then balances radially; docs/axisymmetric.md 16.11)
-            hf = real(wp.static(HM)) * hf
-            hdu = real(wp.static(HM)) * hdu
         acc += hf
         if wp.static(rz_consistent):
             sf, sdu = ax.axis_tension_self_force(xi, vi, Phoop, rhoi, sgw, C.support)
