@@ -199,10 +199,11 @@ def build_passes(spec: Spec):
     # eq. 27 at rest: a layer on a wall under gravity is supported; zero for planes parallel to g, in (r, z) the
     # axis with g along z); the same in every pass, so that the pressing test counts the same pairs.
     @wp.func
-    def image_pressure(P: real, rho: real, x: vec3, mask: int, C: Consts):
+    def image_pressure(j: int, xj: vec3, mask: int, F: Fields, Wk: Work, C: Consts):
+        P = Wk.P[j]
         if wp.static(spec.gravity and spec.hydrostatic_images):
             if mask != 0:
-                return P + rho * wp.dot(C.gravity, image_point(x, mask, C) - x)
+                P = P + F.r[RHO, j] * wp.dot(C.gravity, image_point(xj, mask, C) - xj)
         return P
 
     @wp.func
@@ -274,7 +275,7 @@ def build_passes(spec: Spec):
                             rij = image_vector(d, mask, C)   # x_i - image(x_j)
                             vj = image_vector(F.v[j], mask, C)
                             if pair_counts(i, j, mask, grp, C, rij, vi - vj, Pi, Si,
-                                           image_pressure(Wk.P[j], F.r[RHO, j], xj, mask, C),
+                                           image_pressure(j, xj, mask, F, Wk, C),
                                            image_tensor(sym_mat(F.S[j]), mask, C)):
                                 r = wp.sqrt(r2)
                                 q = r * C.inv_h
@@ -433,7 +434,7 @@ def build_passes(spec: Spec):
                         rij = image_vector(d, mask, C)
                         vj = image_vector(F.v[j], mask, C)
                         vij = vi - vj
-                        Pj = image_pressure(Wk.P[j], F.r[RHO, j], xj, mask, C)
+                        Pj = image_pressure(j, xj, mask, F, Wk, C)
                         Sj = image_tensor(sym_mat(F.S[j]), mask, C)
                         if pair_counts(i, j, mask, grp, C, rij, vij, Pi, Si, Pj, Sj):
                             r = wp.sqrt(r2)
