@@ -98,7 +98,7 @@ def build(geometry, resolution, scene_kind, physics=None, target=TARGET):
         sc.add_boundary(ws.Wall("x", Rt, side=-1))
         sc.add_boundary(ws.Wall("y", -Dt))
     if g > 0:
-        sc.initializers.append(lithostatic([0], 0.0, g, up_axis=up, relax_time=30.0))
+        sc.initializers.append(lithostatic([0], 0.0, g, up_axis=up, relax_time=30.0, relax_tau=5.0))   # as its records (before 16.12)
     return sc
 
 

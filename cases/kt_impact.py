@@ -87,7 +87,11 @@ PARAMS = [
     Param("pore_eps_x", -0.1, "1", lo=-2.0, hi=0.0, help="ε-α exponential/power-law transition strain "
           "(a modelling choice: not a fitted basalt value)"),
     Param("pore_chi", 1.0, "1", lo=0.01, hi=1.0, help="ε-α elastic wave-speed ratio c_e/c_s (1: none)"),
-    Param("relax_time", 30.0, "s", lo=0.0, hi=1e4, help="damped relaxation of the lithostatic target before t = 0"),
+    Param("relax_time", 60.0, "s", lo=0.0, hi=1e4, help="damped relaxation of the lithostatic target before t = 0 "
+          "(60 s: the default target then settles at < 0.2 m/s; docs/axisymmetric.md 16.12)"),
+    Param("relax_tau", 10.0, "s", lo=0.1, hi=1e4, help="velocity damping time 1/gamma of the relaxation (10 s: near "
+          "critical damping, 1/(2 omega), of the default 180 km target's slowest modes, periods 107-146 s; a smaller "
+          "value overdamps them and leaves them unrelaxed)"),
 ]
 
 MODE_DEFAULTS = {
@@ -185,7 +189,8 @@ def build(v):
             scene.add_boundary(Wall("y", -Dt))
         surface = 0.0
         if g > 0:
-            scene.initializers.append(lithostatic([0], surface, g, up_axis=up, relax_time=v["relax_time"]))
+            scene.initializers.append(lithostatic([0], surface, g, up_axis=up, relax_time=v["relax_time"],
+                                                  relax_tau=v["relax_tau"]))
     # peak shock pressure and the ejecta launch records per particle (kernels/ejecta.py); the launch surface
     # lies launch_height above the pre-impact surface (the cell-centred top row's upper edge)
     lift = v["launch_height"] if v["launch_height"] is not None else dx

@@ -160,18 +160,34 @@ def test_modern_deposit_against_eq47(modern):
 LITHO_RESOLUTION = 8     # the lithostatic checks' resolution (the case's default: 16)
 
 
+def test_compression_isentrope_of_an_ideal_gas():
+    """warpsph/initial.py `compression_isentrope` (the lithostatic target's u, docs/axisymmetric.md 16.12): for
+    P = (gamma - 1) rho u the adiabat du = P d rho / rho^2 is u0 (rho / rho0)^(gamma - 1).  The trapezoidal rule on
+    the 2e4-interval table over rho0..3 rho0 errs at second order in d rho (1.4e-6 with 200 intervals, so ~1e-10
+    here): bound 1e-7."""
+    from warpsph.initial import compression_isentrope
+    from warpsph.materials import IdealGas, Material
+    gas = Material("gas", rho0=2.0, eos=IdealGas(gamma=1.4), u0=3.0e5)
+    rho = 2.0 * np.linspace(1.0, 3.0, 20001)
+    u, p = compression_isentrope(gas, rho)
+    exact = 3.0e5 * (rho / 2.0) ** 0.4
+    assert np.max(np.abs(u / exact - 1)) < 1e-7
+    assert np.max(np.abs(p / (0.4 * rho * exact) - 1)) < 1e-7
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("physics", [{}, dict(hoop_terms="lattice", image_pressure="hydrostatic")],
                          ids=["default", "lattice_hydrostatic"])
 def test_lithostatic_target_stays_at_rest(tmp_path, physics):
     """The default target without the impactor: max speed < 1 m/s over 60 s of simulated time and the
-    surface does not drift (mean top-row displacement < 1 % of the default dx, 9.4 m).  Run at resolution 8
-    (8x cheaper than the default 16): the settling does not depend on it -- measured max speed 0.951 m/s and
-    drift 8.5 m at 8, 0.948 m/s and 8.0 m at 16 -- and neither does the failure it guards against: the profile
-    integrated with g instead of g / M (M the lattice gradient moment, warpsph/initial.py) gives 3.0 m/s and
-    97 m at 8.  With the opt-in hoop_terms = "lattice" and image_pressure = "hydrostatic" (docs/axisymmetric.md 16.11:
-    the exact hoop force and the mirrored wall images leave 17 m/s^2 and 5 m/s^2 of imbalance at t = 0) the max
-    speed is 0.005 m/s at 8 and the relaxed target's u_min -39 J/kg (default -4.5e3)."""
+    surface does not drift (mean top-row displacement < 1 % of the default dx, 9.4 m) (issue 6); and no particle
+    has u < 0 at any output: the initial u lies on the compression isentrope through (rho0, u0 = 0), and no
+    decompression from it (nor the viscous heating) takes u below u0 (round-off: 1e-9 of max |u|).  Run at resolution
+    8 (8x cheaper than the default 16): the settling does not depend on it.  Measured (docs/axisymmetric.md 16.12):
+    max speed 0.166 m/s, drift 1.6 m, u_min +4.6 J/kg.  Before the isentropic u and the relaxation of 60 s with a
+    damping time of 10 s (it was 30 s at 5 s, which overdamps the target's slowest modes): 0.951 m/s and 8.5 m at 8,
+    u_min -4.5e3 J/kg.  The profile integrated with g instead of g / M (M the lattice gradient moment,
+    warpsph/initial.py) gave 3.0 m/s and 97 m at 8.  With the opt-in pair (docs/axisymmetric.md 16.11): 0.001 m/s."""
     dx_default = KT.scene().dx
     sc = KT.scene(resolution=LITHO_RESOLUTION, **physics)
     sc.bodies = sc.bodies[:1]
@@ -179,10 +195,12 @@ def test_lithostatic_target_stays_at_rest(tmp_path, physics):
     rows = ws.run(sc, out=str(tmp_path / "litho"), t_end=60.0, frames=12, quiet=True, write_frames=False,
                   track=lambda snap, sim: dict(
                       vmax=float(np.sqrt((snap["v"] ** 2).sum(1)).max()),
+                      umin=float(snap["u"].min()), umax=float(np.abs(snap["u"]).max()),
                       top=float(np.mean(snap["x"][sim.arrays0["x"][:, 1] > -dx, 1] - sim.arrays0["x"][sim.arrays0["x"][:, 1] > -dx, 1])))
                   ).history
     assert max(r["vmax"] for r in rows) < 1.0
     assert max(abs(r["top"]) for r in rows) < 0.01 * dx_default
+    assert min(r["umin"] for r in rows) >= -1e-9 * max(r["umax"] for r in rows)
 
 
 @pytest.fixture(scope="module")

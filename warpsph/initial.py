@@ -5,18 +5,41 @@ from .errors import InputError
 from .materials import evaluate_eos
 
 
+def compression_isentrope(material, rho_tab, tol=1e-12, max_iter=50):
+    """u(rho) along rho_tab (increasing from the initial density) on the adiabat through (rho_tab[0], u0):
+    du = P(rho, u) d rho / rho^2 (the first law at constant entropy, the solver's energy equation without
+    viscosity), integrated by the trapezoidal rule and iterated to a fixed point (the thermal pressure's
+    feedback is a small fraction of the cold one).  A porous material is compacted along its crush curve
+    (`porous_state`); its u is then the overburden's compaction work, as the solver books it."""
+    alpha = porous_state(material, rho_tab)[:1]
+    u = np.full_like(rho_tab, float(material.u0))
+    for _ in range(max_iter):
+        p, _ = evaluate_eos(material, rho_tab, u, *alpha)
+        f = p / rho_tab ** 2
+        u_new = material.u0 + np.concatenate(([0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(rho_tab))))
+        done = np.max(np.abs(u_new - u)) <= tol * max(np.max(np.abs(u_new)), 1.0)
+        u = u_new
+        if done:
+            break
+    p, _ = evaluate_eos(material, rho_tab, u, *alpha)
+    return u, p
+
+
 def lithostatic_profile(material, g, depth_max, n=4000):
-    """Depth grid d [m] and (P, rho) along it from dP/dd = rho(P) g, rho(P) the cold (u = u0) EOS
-    inverted by interpolation; P(0) = 0 at the free surface.  RK4 in depth.  A porous material (ε-α) is
-    compacted by its overburden along its crush curve: P(rho) = P_s(alpha rho)/alpha, alpha =
-    alpha(ln(rho00/rho)) from the bulk density rho00 = rho0/alpha0 (`porous_state` gives alpha, eps_v)."""
+    """Depth grid d [m] and (P, rho, u) along it from dP/dd = rho(P) g, rho(P) the EOS on the compression
+    isentrope through (rho0, u0) (`compression_isentrope`: the overburden's compression work is in u, so a
+    particle that decompresses during the relaxation stays at u >= u0) inverted by interpolation; P(0) = 0
+    at the free surface.  RK4 in depth.  A porous material (ε-α) is compacted by its overburden along its
+    crush curve: P(rho) = P_s(alpha rho)/alpha, alpha = alpha(ln(rho00/rho)) from the bulk density
+    rho00 = rho0/alpha0 (`porous_state` gives alpha, eps_v)."""
     if g <= 0:
         raise InputError("lithostatic state needs gravity > 0")
     rho0 = material.initial_density()
     rho_tab = rho0 * np.linspace(1.0, 3.0, 20001)
-    p_tab, _ = evaluate_eos(material, rho_tab, material.u0, *porous_state(material, rho_tab)[:1])
+    u_tab, p_tab = compression_isentrope(material, rho_tab)
     if np.any(np.diff(p_tab) <= 0):
-        raise InputError(f"{material.name}: cold pressure is not increasing with density; no lithostatic state")
+        raise InputError(f"{material.name}: the pressure along the compression isentrope is not increasing with "
+                         f"density; no lithostatic state")
     p_tab = p_tab - p_tab[0]
 
     def rho_of(p):
@@ -31,7 +54,8 @@ def lithostatic_profile(material, g, depth_max, n=4000):
         k3 = rho_of(P[k] + 0.5 * h * k2) * g
         k4 = rho_of(P[k] + h * k3) * g
         P[k + 1] = P[k] + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return d, P, rho_of(P)
+    rho = rho_of(P)
+    return d, P, rho, np.interp(rho, rho_tab, u_tab)
 
 
 def porous_state(material, rho):
@@ -62,18 +86,21 @@ def lattice_gradient_moment(kernel, h_over_dx, dim):
     return float(np.sum(pts[:, -1] * grad[:, -1]))
 
 
-def lithostatic(bodies, surface_level, g, up_axis, relax_time=0.0, relax_tau=5.0):
+def lithostatic(bodies, surface_level, g, up_axis, relax_time=0.0, relax_tau=10.0):
     """Scene initializer: particles of `bodies` below `surface_level` get the lithostatic density
-    rho(P(depth)) and their mass is scaled to rho dx^d (the lattice is not compressed), u = u0, S = 0.
-    The pressure then follows from the EOS: P(rho, u0) = P_lithostatic.  The profile is integrated with
-    g / M, M the lattice gradient moment of the scene's kernel, so that the discrete SPH pressure
-    gradient (which sees M dP/dz) balances rho g exactly in the interior: the target does not settle
-    (M = 1 with the corrected gradient, which is exact for a linear field).
+    rho(P(depth)) and their mass is scaled to rho dx^d (the lattice is not compressed), u on the compression
+    isentrope through (rho0, u0), S = 0.  The pressure then follows from the EOS: P(rho, u) = P_lithostatic.
+    The profile is integrated with g / M, M the lattice gradient moment of the scene's kernel, so that the
+    discrete SPH pressure gradient (which sees M dP/dz) balances rho g exactly in the interior (M = 1 with the
+    corrected gradient, which is exact for a linear field).
 
     relax_time > 0: the free surface (where the SPH sums are one-sided) is then relaxed: the bodies
     alone run for relax_time [s] with velocity damping 1/relax_tau, and their relaxed positions,
     densities, stresses and energies become the initial state (velocities zero, plastic strain 0).
-    This happens before t = 0 and is not part of the run's energy budget."""
+    This happens before t = 0 and is not part of the run's energy budget.  A mode of angular frequency
+    omega decays at gamma / 2 (gamma = 1/relax_tau) if omega > gamma / 2, else only at ~omega^2 / gamma:
+    relax_tau near 1/(2 omega) of the slowest mode relaxes them all fastest (kt_impact's default target:
+    periods 107-146 s, relax_tau 10 s; docs/axisymmetric.md 16.12)."""
     bodies = set(bodies)
 
     def init(arrays, scene):
@@ -87,11 +114,12 @@ def lithostatic(bodies, surface_level, g, up_axis, relax_time=0.0, relax_tau=5.0
         for mid in np.unique(arrays["mat"][sel_all]):
             sel = sel_all & (arrays["mat"] == mid)
             mat = mats[mid]
-            d, P, rho = lithostatic_profile(mat, g / M, max(depth[sel].max(), 0.0) * 1.01 + scene.dx)
-            r = np.interp(np.clip(depth[sel], 0.0, None), d, rho)
+            d, P, rho, u = lithostatic_profile(mat, g / M, max(depth[sel].max(), 0.0) * 1.01 + scene.dx)
+            dd = np.clip(depth[sel], 0.0, None)
+            r = np.interp(dd, d, rho)
             arrays["m"][sel] *= r / arrays["rho"][sel]
             arrays["rho"][sel] = r
-            arrays["u"][sel] = mat.u0
+            arrays["u"][sel] = np.interp(dd, d, u)
             arrays["S"][sel] = 0.0
             if mat.porous:                 # compacted by the overburden along the crush curve
                 arrays["alpha"][sel], eps = porous_state(mat, r)
