@@ -11,7 +11,9 @@ sit dx/2 above the surface in both (first contact at t = 0).
 Physics ladder (`--scene`):
   hydro     Tillotson basalt without strength, no gravity (the tensile cut-off of kt_impact's basalt)
   strength  + the Collins et al. 2004 strength of kt_impact (no gravity)
-  gravity   + g = 9.81 m/s^2 with the lithostatic target (relaxed 30 s), as kt_impact
+  gravity   + g = 9.81 m/s^2 with the lithostatic target (relaxed 30 s at a damping time of 5 s, as kt_impact before
+            docs/axisymmetric.md 16.12; its initial u is now on the compression isentrope, so the records' gravity rows
+            predate that)
 
 Every output (every --dt-out s up to --t-end) gives the same diagnostics in both geometries (physical
 totals: ring factor 2 pi in (r, z), x 4 for the quarter space):

@@ -90,8 +90,9 @@ PARAMS = [
     Param("relax_time", 60.0, "s", lo=0.0, hi=1e4, help="damped relaxation of the lithostatic target before t = 0 "
           "(60 s: the default target then settles at < 0.2 m/s; docs/axisymmetric.md 16.12)"),
     Param("relax_tau", 10.0, "s", lo=0.1, hi=1e4, help="velocity damping time 1/gamma of the relaxation (10 s: near "
-          "critical damping, 1/(2 omega), of the default 180 km target's slowest modes, periods 107-146 s; a smaller "
-          "value overdamps them and leaves them unrelaxed)"),
+          "critical damping, 1/(2 omega), of the default 180 km target's slowest modes, periods 106-146 s; a smaller "
+          "value overdamps them, which then relax only slowly; a larger target has slower modes and needs a longer "
+          "relax_tau and relax_time, roughly in proportion to its size)"),
 ]
 
 MODE_DEFAULTS = {

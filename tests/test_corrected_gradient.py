@@ -199,7 +199,8 @@ def test_corrected_lithostatic_target_stays_at_rest(tmp_path):
     max speed < 1 m/s and the surface does not drift (mean top-row displacement < 1 % of the default dx,
     9.4 m) over 60 s.  The failure they guard against -- the profile integrated with the standard operator's
     lattice moment 0.99 instead of the corrected operator's 1, warpsph/initial.py -- fails it: measured
-    2.08 m/s and 87 m by 60 s at resolution 8 (2.2 m/s and 94 m at 16); the fixed profile: 0.032 m/s, 0.7 m."""
+    2.08 m/s and 87 m by 60 s at resolution 8 (2.2 m/s and 94 m at 16); the fixed profile: 0.010 m/s, 0.29 m (with the
+    relaxation of docs/axisymmetric.md 16.12; 0.032 m/s and 0.7 m before it)."""
     from test_kt_impact import LITHO_RESOLUTION
     kt = cases.get("kt_impact")
     dx_default = kt.scene().dx

@@ -8,8 +8,8 @@ from .materials import evaluate_eos
 def compression_isentrope(material, rho_tab, tol=1e-12, max_iter=50):
     """u(rho) along rho_tab (increasing from the initial density) on the adiabat through (rho_tab[0], u0):
     du = P(rho, u) d rho / rho^2 (the first law at constant entropy, the solver's energy equation without
-    viscosity), integrated by the trapezoidal rule and iterated to a fixed point (the thermal pressure's
-    feedback is a small fraction of the cold one).  A porous material is compacted along its crush curve
+    viscosity), integrated by the trapezoidal rule and iterated to a fixed point (19 iterations for the
+    Tillotson basalt over rho0..3 rho0).  A porous material is compacted along its crush curve
     (`porous_state`); its u is then the overburden's compaction work, as the solver books it."""
     alpha = porous_state(material, rho_tab)[:1]
     u = np.full_like(rho_tab, float(material.u0))
@@ -21,6 +21,9 @@ def compression_isentrope(material, rho_tab, tol=1e-12, max_iter=50):
         u = u_new
         if done:
             break
+    else:
+        raise InputError(f"{material.name}: the compression isentrope did not converge in {max_iter} iterations; "
+                         f"no lithostatic state")
     p, _ = evaluate_eos(material, rho_tab, u, *alpha)
     return u, p
 
@@ -98,9 +101,10 @@ def lithostatic(bodies, surface_level, g, up_axis, relax_time=0.0, relax_tau=10.
     alone run for relax_time [s] with velocity damping 1/relax_tau, and their relaxed positions,
     densities, stresses and energies become the initial state (velocities zero, plastic strain 0).
     This happens before t = 0 and is not part of the run's energy budget.  A mode of angular frequency
-    omega decays at gamma / 2 (gamma = 1/relax_tau) if omega > gamma / 2, else only at ~omega^2 / gamma:
+    omega decays at gamma / 2 (gamma = 1/relax_tau) if omega > gamma / 2, else slower (~omega^2 / gamma for
+    omega << gamma / 2):
     relax_tau near 1/(2 omega) of the slowest mode relaxes them all fastest (kt_impact's default target:
-    periods 107-146 s, relax_tau 10 s; docs/axisymmetric.md 16.12)."""
+    periods 106-146 s, relax_tau 10 s; docs/axisymmetric.md 16.12)."""
     bodies = set(bodies)
 
     def init(arrays, scene):
