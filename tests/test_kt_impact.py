@@ -176,8 +176,8 @@ def test_compression_isentrope_of_an_ideal_gas():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("physics", [{}, dict(hoop_terms="lattice", image_pressure="hydrostatic")],
-                         ids=["default", "lattice_hydrostatic"])
+@pytest.mark.parametrize("physics", [{}, dict(hoop_terms="lattice", image_pressure="hydrostatic"), dict(porosity=0.2)],
+                         ids=["default", "lattice_hydrostatic", "porous"])
 def test_lithostatic_target_stays_at_rest(tmp_path, physics):
     """The default target without the impactor: max speed < 1 m/s over 60 s of simulated time and the
     surface does not drift (mean top-row displacement < 1 % of the default dx, 9.4 m) (issue 6); and no particle
@@ -187,7 +187,9 @@ def test_lithostatic_target_stays_at_rest(tmp_path, physics):
     max speed 0.166 m/s, drift 1.6 m, u_min +4.6 J/kg.  Before the isentropic u and the relaxation of 60 s with a
     damping time of 10 s (it was 30 s at 5 s, which overdamps the target's slowest modes): 0.951 m/s and 8.5 m at 8,
     u_min -4.5e3 J/kg.  The profile integrated with g instead of g / M (M the lattice gradient moment,
-    warpsph/initial.py) gave 3.0 m/s and 97 m at 8.  With the opt-in pair (docs/axisymmetric.md 16.11): 0.001 m/s."""
+    warpsph/initial.py) gave 3.0 m/s and 97 m at 8.  With the opt-in pair (docs/axisymmetric.md 16.11): 0.001 m/s.
+    The porous target (porosity 0.2, compacted along its crush curve): 0.282 m/s, 4.4 m, u_min +199 J/kg (before
+    16.12: 1.039 m/s, 12.4 m and u_min -4.3e3 J/kg, so it failed all three)."""
     dx_default = KT.scene().dx
     sc = KT.scene(resolution=LITHO_RESOLUTION, **physics)
     sc.bodies = sc.bodies[:1]
