@@ -72,7 +72,8 @@ def test_vertical_3d_against_axisymmetric_at_16(oblique, tmp_path_factory):
     60,
     pytest.param(45, marks=pytest.mark.xfail(strict=True, reason="measured at resolution 16 (one H100, since the "
                  "isentropic lithostatic state and its relaxation, docs/axisymmetric.md 16.12): D_tc(45)/D_tc(90) = "
-                 "0.989 against (sin 45)^(1/3) = 0.891, +11.0 % (before: 1.024, +14.9 %, H200 and H100); the volume ratio 0.75 "
+                 "0.989 against (sin 45)^(1/3) = 0.891, +11.0 % (before: 1.024, +14.9 %, H200 and H100); "
+                 "the volume ratio 0.75 "
                  "(sin 45 = 0.71); D nearly independent of the angle above 45 deg, as Davison & Collins 2022 and "
                  "Elbeshausen et al. 2009 report")),
 ])

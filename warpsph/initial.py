@@ -102,9 +102,8 @@ def lithostatic(bodies, surface_level, g, up_axis, relax_time=0.0, relax_tau=10.
     densities, stresses and energies become the initial state (velocities zero, plastic strain 0).
     This happens before t = 0 and is not part of the run's energy budget.  A mode of angular frequency
     omega decays at gamma / 2 (gamma = 1/relax_tau) if omega > gamma / 2, else slower (~omega^2 / gamma for
-    omega << gamma / 2):
-    relax_tau near 1/(2 omega) of the slowest mode relaxes them all fastest (kt_impact's default target:
-    periods 106-146 s, relax_tau 10 s; docs/axisymmetric.md 16.12)."""
+    omega << gamma / 2): relax_tau near 1/(2 omega) of the slowest mode relaxes them all fastest
+    (kt_impact's default target: periods 106-146 s, relax_tau 10 s; docs/axisymmetric.md 16.12)."""
     bodies = set(bodies)
 
     def init(arrays, scene):
