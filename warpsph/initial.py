@@ -89,6 +89,15 @@ def lattice_gradient_moment(kernel, h_over_dx, dim):
     return float(np.sum(pts[:, -1] * grad[:, -1]))
 
 
+def scene_gradient_moment(physics, dim):
+    """The lattice gradient moment M that the scene's pair sums see (`lattice_gradient_moment` of its kernel at its
+    h / dx); 1 with the corrected gradient (kernels/correction.py), whose B = M^-1 divides it out."""
+    if physics.gradient == "corrected":
+        return 1.0
+    from .kernels.smoothing import KERNELS
+    return lattice_gradient_moment(KERNELS[physics.kernel], physics.h_over_dx, dim)
+
+
 def lithostatic(bodies, surface_level, g, up_axis, relax_time=0.0, relax_tau=10.0):
     """Scene initializer: particles of `bodies` below `surface_level` get the lithostatic density
     rho(P(depth)) and their mass is scaled to rho dx^d (the lattice is not compressed), u on the compression
@@ -107,10 +116,7 @@ def lithostatic(bodies, surface_level, g, up_axis, relax_time=0.0, relax_tau=10.
     bodies = set(bodies)
 
     def init(arrays, scene):
-        from .kernels.smoothing import KERNELS
-        M = lattice_gradient_moment(KERNELS[scene.physics.kernel], scene.physics.h_over_dx, scene.dim)
-        if scene.physics.gradient == "corrected":
-            M = 1.0        # the corrected gradient (kernels/correction.py) divides the lattice moment out: B = M^-1
+        M = scene_gradient_moment(scene.physics, scene.dim)
         mats = scene.materials()
         sel_all = np.isin(arrays["body"], list(bodies))
         depth = surface_level - arrays["x"][:, up_axis]

@@ -89,11 +89,10 @@ def resolve_device(device):
 def _hoop_moment(ph, geometry):
     """The factor of the exact hoop terms: the kernel's lattice gradient moment M for hoop_terms = "lattice" in (r, z)
     (the pair sums see a linear field times M on the scene's lattice, warpsph/initial.py), else 1."""
-    if geometry != geo.AXISYMMETRIC or ph.hoop_terms != "lattice" or ph.gradient == "corrected":
-        return 1.0      # the corrected gradient divides the lattice moment out (B = M^-1): its hoop terms stay exact
-    from .initial import lattice_gradient_moment
-    from .kernels.smoothing import KERNELS
-    return lattice_gradient_moment(KERNELS[ph.kernel], ph.h_over_dx, 2)
+    if geometry != geo.AXISYMMETRIC or ph.hoop_terms != "lattice":
+        return 1.0
+    from .initial import scene_gradient_moment
+    return scene_gradient_moment(ph, 2)       # 1 with the corrected gradient: its hoop terms stay exact
 
 
 def scene_spec(scene):
