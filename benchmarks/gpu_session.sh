@@ -30,6 +30,8 @@
 # consistent: the opt-in pair_energy=consistent on a card (its CUDA-suite test and kt_impact (r, z) at 80);
 # kt3dlim: the vertical 3D kt_impact at 16 with av_limiter=van_leer (the limiter stage's first run alone);
 # limiter: the limited viscosity (--set av_limiter=van_leer) in 3D: iron_bar at 40 and 80 across, kt_impact vertical at 16.
+# plateau [EVERY]: issue 16's angle runs at 16 (90 / 60 / 45 deg) with the crater's volume-plateau range, at the case's
+#          3 s outputs or every EVERY s (docs/axisymmetric.md section 17); histories and summaries back.
 # Everything lands under $OUT; the last lines printed are the tables.  (The calls of 2026-12-15 and their
 # results: benchmarks/results/gpu_issue14_h100.md.)
 set -uo pipefail
@@ -224,6 +226,15 @@ case $stage in
         --resolution $R --no-frames --quiet --out /tmp/barlim3d_$R --overwrite > "$OUT/barlim3d_$R.log" 2>&1
       echo "bar 3d $R rc=$?"; grep "^iron_bar:" "$OUT/barlim3d_$R.log"; cp /tmp/barlim3d_$R/summary.json "$OUT/barlim3d_${R}_summary.json"
     done
+    ;;
+  plateau)  # the oblique runs at 16 with the crater's plateau range (docs/axisymmetric.md section 17)
+    every=${2:-}
+    timeout 560 python3 benchmarks/kt_oblique_runs.py --device cuda:0 --angles 90 60 45 --resolution 16 \
+      --no-axisymmetric ${every:+--output-every $every} --out /tmp/ktp$every > "$OUT/kt_plateau$every.log" 2>&1
+    echo "rc=$?"; tail -8 "$OUT/kt_plateau$every.log"
+    # the summaries, histories, reports and the table (the tool brings back a limited number of files)
+    (cd /tmp && find ktp$every \( -name summary.json -o -name history.csv -o -name report.md -o -name 'kt_oblique.*' \) \
+      -print | tar -cf - -T - | tar -xf - -C "$OUT")
     ;;
   *)
     echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, issue10, kt80rz, collins_map, consistent, kt3dlim, limiter)"; exit 2

@@ -30,7 +30,8 @@ KEYS = ("transient_crater_diameter", "transient_crater_diameter_along", "transie
         "transient_crater_depth", "crater_volume", "crater_mass", "crater_time", "crater_centre_offset",
         "deepest_point_offset_x", "rim_height_uprange", "rim_height_downrange", "ejecta_forbidden_zone_width_deg",
         "ejecta_downrange_mass_fraction", "excavated_mass", "crater_diameter_fraction_rule", "crater_depth_fraction_rule",
-        "crater_volume_fraction_rule", "crater_mass_fraction_rule")
+        "crater_volume_fraction_rule", "crater_mass_fraction_rule", "transient_crater_diameter_plateau_min",
+        "transient_crater_diameter_plateau_max", "crater_plateau_outputs")
 
 
 def one(out, device, resolution, frames, **params):
@@ -56,9 +57,12 @@ def _f(x, scale=1.0, d=3):
 def table(rows, axi, resolution, device):
     L = [f"kt_impact 3D, {resolution} particles per impactor radius, device {device}", "",
          "| angle [deg] | particles | steps | wall [s] | D_tc [km] | along [km] | across [km] | along/across | "
-         "D/D(90) | (sin)^(1/3) | gap | depth [km] | crater mass [kg] | centre offset [km] | forbidden zone [deg] |",
-         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+         "D/D(90) | (sin)^(1/3) | gap | depth [km] | crater mass [kg] | centre offset [km] | forbidden zone [deg] | "
+         "D over the volume plateau [km] (outputs) | D/D(90) from the plateaus |",
+         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     d90 = rows.get(90.0, {}).get("transient_crater_diameter", float("nan"))
+    lo90 = rows.get(90.0, {}).get("transient_crater_diameter_plateau_min", float("nan"))
+    hi90 = rows.get(90.0, {}).get("transient_crater_diameter_plateau_max", float("nan"))
     for a in sorted(rows, reverse=True):
         r = rows[a]
         D = r["transient_crater_diameter"]
@@ -69,7 +73,13 @@ def table(rows, axi, resolution, device):
                  f"{_f(r['transient_crater_diameter_along'], 1e3)} | {_f(r['transient_crater_diameter_across'], 1e3)} | "
                  f"{_f(el)} | {_f(ratio)} | {law:.3f} | {_f(100 * (ratio / law - 1), d=2)} % | "
                  f"{_f(r['transient_crater_depth'], 1e3)} | {_f(r['crater_mass'])} | "
-                 f"{_f(r['crater_centre_offset'], 1e3)} | {_f(r['ejecta_forbidden_zone_width_deg'])} |")
+                 f"{_f(r['crater_centre_offset'], 1e3)} | {_f(r['ejecta_forbidden_zone_width_deg'])} | "
+                 # the plateau: outputs within 1 % of the largest volume (warpsph.analysis.crater.plateau_range);
+                 # the ratio's range pairs this angle's extremes with the vertical run's opposite ones
+                 f"{_f(r['transient_crater_diameter_plateau_min'], 1e3)} - "
+                 f"{_f(r['transient_crater_diameter_plateau_max'], 1e3)} ({r['crater_plateau_outputs']}) | "
+                 f"{_f(r['transient_crater_diameter_plateau_min'] / hi90)} - "
+                 f"{_f(r['transient_crater_diameter_plateau_max'] / lo90)} |")
     if axi and 90.0 in rows:
         r = rows[90.0]
         L += ["", f"Vertical 3D vs axisymmetric (same resolution and target; axisymmetric: {axi['particles']} "
@@ -97,12 +107,14 @@ def main(argv=None):
                     help="skip the axisymmetric run at the same resolution")
     ap.add_argument("--frames", action="store_true", help="write the VTU frames (compressed)")
     ap.add_argument("--precision", default=None, choices=("fp32", "fp64"))
+    ap.add_argument("--output-every", type=float, default=None, help="output interval [s] (default the case's 3 s)")
     ap.add_argument("--target", type=float, nargs=2, default=None, metavar=("HALF_WIDTH", "DEPTH"),
                     help="target half-width and depth in impactor diameters (default the 3D case's 2.5 2, which "
                          "confines the crater: docs/axisymmetric.md section 11; 6 6 does not)")
     a = ap.parse_args(argv)
     angles = a.angles or ([60.0] if a.preset == "collins2020" else [90.0, 60.0, 45.0, 30.0])
-    common = dict(preset=a.preset, **({"precision": a.precision} if a.precision else {}))
+    common = dict(preset=a.preset, **({"precision": a.precision} if a.precision else {}),
+                  **({"output_every": a.output_every} if a.output_every else {}))
     if a.target is not None:
         if a.preset != "none":
             ap.error("--target applies to the 30 km / 5 km/s scene, not to a preset (it has its own block)")

@@ -24,7 +24,8 @@ porosity > 0: the target (not the impactor) is porous basalt, the ε-α model (W
   target is compacted by its overburden along the crush curve.
 
 The run ends when the transient crater stops growing (its diameter changes by less than max(1 %, dx)
-over 3 outputs, or its volume falls 1 % below its maximum; warpsph.analysis.growth_stopped) or at
+over 1.5 L / U, 9 s at the defaults, or its volume stays 1 % below its maximum for 0.5 L / U, 3 s;
+warpsph.analysis.growth_stopped, in time whatever the output interval) or at
 t_end.  The transient crater is the one of maximum cavity volume; the ejecta are taken at that output.
 """
 import os
@@ -33,7 +34,8 @@ from dataclasses import replace
 import numpy as np
 
 from warpsph.analysis import (crater_metrics, crater_metrics_fraction, ejecta_table, excavated_mass, growth_stopped,
-                              impact_report, physical_masses, write_ejecta_csv, write_report)
+                              growth_window, impact_report, physical_masses, write_ejecta_csv, write_report)
+from warpsph.analysis.crater import plateau_range, plateau_start
 from warpsph.analysis.impact_ejecta import ejecta_analysis, write_deposit_csv
 from warpsph.analysis.launch import launch_table, write_launch_files
 from warpsph.analysis.oblique import (crater_into_report, oblique_crater, oblique_ejecta, oblique_metrics,
@@ -285,8 +287,8 @@ def _f(x):
 
 
 def stop(rows, v):
-    """the transient crater stopped growing (diameter within max(1 %, dx) over 3 outputs, or volume 1 % below its
-    maximum; in 3D also: its rim lost for 3 outputs after it was found).
+    """the transient crater stopped growing (diameter within max(1 %, dx) over 1.5 L / U, 9 s at the defaults, or
+    volume 1 % below its maximum for 0.5 L / U, 3 s; in 3D also: its rim lost for 9 s after it was found).
 
     (3D: at low angles the floor columns beyond the rim can open gaps > 2 dx, so that no rim is found any more;
     the transient crater is then the largest volume measured before.)"""
@@ -297,9 +299,12 @@ def stop(rows, v):
     if v["mode"] == "thesis" or t[-1] < 3 * L / U:
         return False
     dx = L / 2 / v["resolution"]
-    if v["geometry"] == "3d" and np.isfinite(vol).any() and not np.isfinite(vol[-3:]).any():
-        return True
-    return bool(growth_stopped(t, d, n=3, rel_tol=0.01, abs_tol=dx, volumes=vol))
+    win = growth_window(L, U)
+    if v["geometry"] == "3d" and np.isfinite(vol).any():
+        k0 = plateau_start(t, win["window"])
+        if k0 is not None and not np.isfinite(vol[k0 + 1:]).any():
+            return True
+    return bool(growth_stopped(t, d, rel_tol=0.01, abs_tol=dx, volumes=vol, **win))
 
 
 def _report(result, v):
@@ -401,11 +406,15 @@ def metrics(result, v):
     if warn:
         result.summary["warnings"].append(warn)      # the runner writes summary.json after metrics
     rows = result.history
+    # the spread of D over the outputs whose volume is within the growth criterion's 1 % of the largest
+    d_lo, d_hi, n_plateau = plateau_range([r["crater_volume"] for r in rows], [r["crater_diameter"] for r in rows])
     e0 = rows[0]["kinetic_energy"] + abs(rows[0]["internal_energy"])
     # energy accounting over the run: kinetic + internal + gravitational potential
     acc = max(abs(r["total_energy"] - rows[0]["total_energy"]) for r in rows) / e0
     return dict(
         transient_crater_diameter=cr["diameter"], transient_crater_depth=cr["depth"], crater_time=t,
+        transient_crater_diameter_plateau_min=d_lo, transient_crater_diameter_plateau_max=d_hi,
+        crater_plateau_outputs=n_plateau,
         crater_volume=cr["volume_3d_equivalent"], crater_mass=cr["mass_3d_equivalent"],
         excavated_mass=ex["moving_rule"], excavated_mass_thesis_rule=ex["thesis_rule"],
         # the thesis' method: one snapshot at the crater time, flat-planet apexes, a fixed fine fraction

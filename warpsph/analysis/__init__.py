@@ -6,7 +6,7 @@ initial positions), and a geometry string "plane", "axisymmetric" or "3d".  SI u
 See the module docstrings of ``crater``, ``ejecta``, ``scaling`` and ``report`` for the rules.
 """
 from .crater import (crater_profile, crater_metrics, crater_metrics_from_profile, crater_time,
-                     growth_stopped, growth_stop_time, horizontal_vertical, fraction_profile,
+                     growth_stopped, growth_stop_time, growth_window, horizontal_vertical, fraction_profile,
                      crater_metrics_fraction)
 from .ejecta import (EARTH_RADIUS, EJECTA_COLUMNS, plane_to_ring_mass, physical_masses,
                      target_mask, excavated_mass, thesis_excavated_mass, ballistic_apex,
@@ -18,7 +18,8 @@ from .report import (THESIS, atomic_write_text, write_crater_profile_csv, impact
 
 __all__ = [
     "crater_profile", "crater_metrics", "crater_metrics_from_profile", "crater_time",
-    "growth_stopped", "growth_stop_time", "horizontal_vertical", "fraction_profile", "crater_metrics_fraction",
+    "growth_stopped", "growth_stop_time", "growth_window", "horizontal_vertical", "fraction_profile",
+    "crater_metrics_fraction",
     "EARTH_RADIUS", "EJECTA_COLUMNS", "plane_to_ring_mass", "physical_masses", "target_mask",
     "excavated_mass", "thesis_excavated_mass", "ballistic_apex", "ejecta_table",
     "write_ejecta_csv", "read_ejecta_csv", "layer_thickness", "dust_budget",

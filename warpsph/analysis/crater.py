@@ -42,7 +42,8 @@ GEOMETRIES = ("plane", "axisymmetric", "3d")
 
 __all__ = [
     "GEOMETRIES", "horizontal_vertical", "crater_profile", "crater_metrics",
-    "crater_metrics_from_profile", "crater_time", "growth_stopped", "growth_stop_time",
+    "crater_metrics_from_profile", "crater_time", "growth_stopped", "growth_stop_time", "growth_window",
+    "plateau_start", "plateau_range",
     "fraction_profile", "crater_metrics_fraction",
 ]
 
@@ -323,18 +324,47 @@ def crater_time(history_times, volumes):
     return float(t[int(np.nanargmax(v))])
 
 
-def growth_stopped(times, diameters, n=3, rel_tol=0.01, abs_tol=0.0, volumes=None,
-                   volume_drop=0.01):
+# The growth criterion in time, for an impactor of diameter L at speed U: the diameter plateau over 1.5 L / U and a
+# volume drop that lasts 0.5 L / U (9 s and 3 s for kt_impact's 30 km at 5 km/s: 3 outputs and 1 output of its
+# default 3 s interval, so that runs at the default interval stop where they did when the rule counted outputs).
+GROWTH_WINDOW_TRANSITS = 1.5
+VOLUME_DROP_TRANSITS = 0.5
+VOLUME_DROP = 0.01          # a volume this far below the maximum is a drop, not particle noise
+
+
+def growth_window(impactor_diameter, velocity):
+    """growth_stopped's windows [s] for an impactor of diameter L [m] at speed U [m/s]: dict(window=1.5 L / U,
+    drop_window=0.5 L / U)."""
+    transit = impactor_diameter / velocity
+    return dict(window=GROWTH_WINDOW_TRANSITS * transit, drop_window=VOLUME_DROP_TRANSITS * transit)
+
+
+def plateau_start(times, window):
+    """Index of the first output of the window ending at the last output: the last output at least ``window``
+    seconds before it (so that the window spans >= ``window`` whatever the output interval); None when the
+    history does not reach back that far."""
+    t = np.asarray(times, dtype=float)
+    if window <= 0:
+        raise ValueError("window must be > 0 s")
+    k = np.flatnonzero(t <= t[-1] - window) if t.size else np.array([], dtype=int)
+    return int(k[-1]) if k.size else None
+
+
+def growth_stopped(times, diameters, window, rel_tol=0.01, abs_tol=0.0, volumes=None, volume_drop=VOLUME_DROP,
+                   drop_window=None):
     """Has the transient crater stopped growing at the last output?
 
-    Rule (either condition is enough):
-      (a) diameter plateau: the last ``n`` + 1 outputs all have finite diameters, and their spread
-          max - min is <= max(rel_tol x last diameter, abs_tol); i.e. the diameter changed by less
-          than 1 % (default) or less than ``abs_tol`` (pass abs_tol = dx for "one dx") over the
-          last ``n`` output intervals;
-      (b) volume past its maximum: ``volumes`` are given, the maximum volume is not the last
-          output, and the last volume is below the maximum by more than ``volume_drop`` (a
-          fraction, default 1 %, to ride over particle noise).
+    Rule (either condition is enough), in time rather than in outputs (counted in outputs, kt_impact at
+    resolution 8 with outputs every 1 s instead of 3 s stopped at 23 s on a one-output dip of the volume,
+    D_tc 62.0 km against 69.6 km; docs/axisymmetric.md section 17):
+      (a) diameter plateau: over the last ``window`` seconds (from the last output at least ``window``
+          before the last one, plateau_start) every output has a finite diameter and their spread
+          max - min is <= max(rel_tol x last diameter, abs_tol); i.e. the diameter changed by less than
+          1 % (default) or less than ``abs_tol`` (pass abs_tol = dx for "one dx") in that time;
+      (b) volume past its maximum: ``volumes`` are given, the maximum volume lies at or before the start of
+          the last ``drop_window`` seconds (plateau_start; default window / 3), and every output after that
+          start is below the maximum by more than ``volume_drop`` (a fraction, default 1 %, to ride over
+          particle noise).
     ``times`` must be increasing and match ``diameters`` (it fixes the order of outputs).
     """
     t = np.asarray(times, dtype=float)
@@ -343,10 +373,11 @@ def growth_stopped(times, diameters, n=3, rel_tol=0.01, abs_tol=0.0, volumes=Non
         raise ValueError("times and diameters must have equal length")
     if t.size > 1 and np.any(np.diff(t) <= 0):
         raise ValueError("times must be strictly increasing")
-    if n < 1:
-        raise ValueError("n must be >= 1")
-    if D.size >= n + 1:
-        w = D[-(n + 1):]
+    if t.size == 0:
+        return False
+    k0 = plateau_start(t, window)
+    if k0 is not None:
+        w = D[k0:]
         if np.all(np.isfinite(w)) and w[-1] > 0:
             tol = max(rel_tol * abs(w[-1]), abs_tol)
             if w.max() - w.min() <= tol:
@@ -355,24 +386,43 @@ def growth_stopped(times, diameters, n=3, rel_tol=0.01, abs_tol=0.0, volumes=Non
         V = np.asarray(volumes, dtype=float)
         if V.shape != t.shape:
             raise ValueError("volumes must match times")
-        if np.isfinite(V).any() and V.size >= 2:
+        kd = plateau_start(t, window / 3.0 if drop_window is None else drop_window)
+        if np.isfinite(V).any() and kd is not None:
             k = int(np.nanargmax(V))
             vmax = V[k]
-            if k < V.size - 1 and np.isfinite(V[-1]) and vmax > 0 and V[-1] < vmax * (1 - volume_drop):
+            after = V[kd + 1:]
+            if k <= kd and vmax > 0 and np.all(np.isfinite(after)) and np.all(after < vmax * (1 - volume_drop)):
                 return True
     return False
 
 
-def growth_stop_time(times, diameters, n=3, rel_tol=0.01, abs_tol=0.0, volumes=None,
-                     volume_drop=0.01):
+def growth_stop_time(times, diameters, window, rel_tol=0.01, abs_tol=0.0, volumes=None, volume_drop=VOLUME_DROP,
+                     drop_window=None):
     """First output time at which ``growth_stopped`` holds on the history up to it; None if never."""
     t = np.asarray(times, dtype=float)
     D = np.asarray(diameters, dtype=float)
     V = None if volumes is None else np.asarray(volumes, dtype=float)
     for k in range(1, t.size + 1):
-        if growth_stopped(t[:k], D[:k], n, rel_tol, abs_tol, None if V is None else V[:k], volume_drop):
+        if growth_stopped(t[:k], D[:k], window, rel_tol, abs_tol, None if V is None else V[:k], volume_drop,
+                          drop_window):
             return float(t[k - 1])
     return None
+
+
+def plateau_range(volumes, values, volume_drop=VOLUME_DROP):
+    """(min, max, count) of ``values`` over the outputs whose cavity volume is within ``volume_drop`` of the
+    largest: the outputs that the growth criterion's own noise tolerance cannot tell apart from the transient
+    crater (the one of maximum volume), so the spread of a crater measure over them is its uncertainty from the
+    choice of output.  (kt_impact 3D at resolution 4, 60 deg: D 84.3 and 81.2 km at 27 and 30 s, volumes 0.4 %
+    apart.)  NaN volumes are skipped; (nan, nan, 0) when none is finite."""
+    V = np.asarray(volumes, dtype=float)
+    x = np.asarray(values, dtype=float)
+    if V.shape != x.shape:
+        raise ValueError("volumes and values must have equal length")
+    if not np.isfinite(V).any():
+        return float("nan"), float("nan"), 0
+    sel = np.isfinite(V) & (V >= (1.0 - volume_drop) * np.nanmax(V))
+    return float(np.nanmin(x[sel])), float(np.nanmax(x[sel])), int(sel.sum())
 
 
 # ---- the volume-fraction floor: one rule for (r, z) and 3D (issue 10, docs/axisymmetric.md section 8) ----------

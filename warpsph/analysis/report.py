@@ -16,7 +16,7 @@ from warpsph.io import write_text
 
 import numpy as np
 
-from .crater import crater_metrics, crater_time, growth_stopped, growth_stop_time
+from .crater import crater_metrics, crater_time, growth_stopped, growth_stop_time, growth_window, plateau_range
 from .ejecta import dust_budget, ejecta_table, excavated_mass, thesis_excavated_mass
 from .scaling import ejecta_mass_faster_than, pi_scaling
 
@@ -121,17 +121,20 @@ def impact_report(parts, geometry, dx, impactor_diameter, velocity, rho_impactor
         ht = np.asarray(history["times"], dtype=float)
         hv = np.asarray(history["volumes"], dtype=float) if "volumes" in history else None
         hd = np.asarray(history["diameters"], dtype=float) if "diameters" in history else None
-        gk = dict(n=3, rel_tol=0.01, abs_tol=float(dx))
+        gk = dict(growth_window(impactor_diameter, velocity), rel_tol=0.01, abs_tol=float(dx))
         gk.update(growth_kwargs or {})
         hist = dict(n_outputs=int(ht.size))
         hist["crater_time"] = crater_time(ht, hv) if hv is not None else float("nan")
+        if hd is not None and hv is not None:
+            lo, hi, n = plateau_range(hv, hd)
+            hist["diameter_plateau"] = dict(min=lo, max=hi, outputs=n)
         if hd is not None:
             hist["growth_stopped"] = bool(growth_stopped(ht, hd, volumes=hv, **gk))
             hist["growth_stop_time"] = growth_stop_time(ht, hd, volumes=hv, **gk)
         elif hv is not None:
             hist["growth_stopped"] = bool(hv.size >= 2 and np.nanargmax(hv) < hv.size - 1)
-        hist["growth_rule"] = ("diameter spread over the last n+1 outputs <= max(rel_tol*D, abs_tol)"
-                               " or volume past its maximum by > volume_drop")
+        hist["growth_rule"] = ("diameter spread over the last `window` seconds <= max(rel_tol*D, abs_tol)"
+                               " or volume below its maximum by > volume_drop for the last `drop_window` seconds")
         hist["growth_params"] = gk
 
     ratios = dict(
@@ -250,6 +253,11 @@ def report_markdown(report, thesis=True):
     if hist:
         lines.append(f"- history: {hist.get('n_outputs')} outputs; growth stopped: {hist.get('growth_stopped')}"
                      f" (first at t = {_fmt(hist.get('growth_stop_time'))} s)")
+        dp = hist.get("diameter_plateau")
+        if dp and dp["outputs"]:
+            lines.append(f"- diameter over the {dp['outputs']} output(s) with a volume within 1 % of the largest (the "
+                         f"transient crater's uncertainty from the choice of output): {_fmt(dp['min'], 1e3)} - "
+                         f"{_fmt(dp['max'], 1e3)} km")
     lines += ["", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in rows:
         cells = list(row) if thesis else [row[0], row[1], row[4], row[5]]

@@ -1,0 +1,10 @@
+import sys, timeit, numpy as np
+sys.path.insert(0, sys.argv[1])
+from warpsph.analysis import crater as C
+t = np.arange(0, 150.0, 3.0); D = 8e4 * (1 - np.exp(-t / 10)); V = (t / 15) ** 2 * np.exp(-t / 15)
+if 'window' in C.growth_stopped.__code__.co_varnames:
+    f = lambda: C.growth_stopped(t, D, rel_tol=0.01, abs_tol=940.0, volumes=V, **C.growth_window(30e3, 5e3))
+else:
+    f = lambda: C.growth_stopped(t, D, n=3, rel_tol=0.01, abs_tol=940.0, volumes=V)
+n = 20000
+print(sys.argv[1], f"{timeit.timeit(f, number=n) / n * 1e6:.1f} us per call (50 outputs)")
