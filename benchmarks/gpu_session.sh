@@ -237,6 +237,6 @@ case $stage in
       -print | tar -cf - -T - | tar -xf - -C "$OUT")
     ;;
   *)
-    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, issue10, kt80rz, collins_map, consistent, kt3dlim, limiter)"; exit 2
+    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, issue10, kt80rz, collins_map, consistent, kt3dlim, limiter, plateau)"; exit 2
     ;;
 esac

@@ -24,8 +24,9 @@ porosity > 0: the target (not the impactor) is porous basalt, the ε-α model (W
   target is compacted by its overburden along the crush curve.
 
 The run ends when the transient crater stops growing (its diameter changes by less than max(1 %, dx)
-over 1.5 L / U, 9 s at the defaults, or its volume stays 1 % below its maximum for 0.5 L / U, 3 s;
-warpsph.analysis.growth_stopped, in time whatever the output interval) or at
+over T / 6, 9 s at the defaults, or every output of the last T / 18, 3 s, is more than 1 % below an
+earlier maximum volume; T is the pi-scaling formation time; warpsph.analysis.growth_stopped: windows in
+time, of at least 3 and 1 output intervals, so finer outputs do not shorten them) or at
 t_end.  The transient crater is the one of maximum cavity volume; the ejecta are taken at that output.
 """
 import os
@@ -35,7 +36,8 @@ import numpy as np
 
 from warpsph.analysis import (crater_metrics, crater_metrics_fraction, ejecta_table, excavated_mass, growth_stopped,
                               growth_window, impact_report, physical_masses, write_ejecta_csv, write_report)
-from warpsph.analysis.crater import plateau_range, plateau_start
+from warpsph.analysis.crater import PLATEAU_INTERVALS, plateau_range, plateau_start
+from warpsph.analysis.scaling import formation_time
 from warpsph.analysis.impact_ejecta import ejecta_analysis, write_deposit_csv
 from warpsph.analysis.launch import launch_table, write_launch_files
 from warpsph.analysis.oblique import (crater_into_report, oblique_crater, oblique_ejecta, oblique_metrics,
@@ -150,6 +152,11 @@ def target_material(v):
 
 def build(v):
     L, U = v["impactor_diameter"], v["velocity"]
+    if v["mode"] != "thesis" and not v["planet_gravity"] > 0:
+        # the crater analysis (pi scaling, the growth criterion's windows) is the gravity regime's; before this
+        # check a run with g = 0 failed in its final analysis
+        raise InputError("parameter planet_gravity must be > 0 in mode=modern (its lithostatic target, growth "
+                         "criterion and crater scaling are the gravity regime's; mode=thesis has no gravity)")
     R = L / 2
     dx = R / v["resolution"]
     mat = material(v)
@@ -287,8 +294,9 @@ def _f(x):
 
 
 def stop(rows, v):
-    """the transient crater stopped growing (diameter within max(1 %, dx) over 1.5 L / U, 9 s at the defaults, or
-    volume 1 % below its maximum for 0.5 L / U, 3 s; in 3D also: its rim lost for 9 s after it was found).
+    """the transient crater stopped growing (diameter within max(1 %, dx) over T / 6, 9 s at the defaults, or every
+    output of the last T / 18, 3 s, more than 1 % below an earlier maximum volume; T: the pi-scaling formation time;
+    in 3D also: its rim lost for T / 6 after it was found).
 
     (3D: at low angles the floor columns beyond the rim can open gaps > 2 dx, so that no rim is found any more;
     the transient crater is then the largest volume measured before.)"""
@@ -299,9 +307,9 @@ def stop(rows, v):
     if v["mode"] == "thesis" or t[-1] < 3 * L / U:
         return False
     dx = L / 2 / v["resolution"]
-    win = growth_window(L, U)
+    win = growth_window(formation_time(L, U, v["planet_gravity"]))
     if v["geometry"] == "3d" and np.isfinite(vol).any():
-        k0 = plateau_start(t, win["window"])
+        k0 = plateau_start(t, win["window"], PLATEAU_INTERVALS)
         if k0 is not None and not np.isfinite(vol[k0 + 1:]).any():
             return True
     return bool(growth_stopped(t, d, rel_tol=0.01, abs_tol=dx, volumes=vol, **win))

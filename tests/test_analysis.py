@@ -155,10 +155,10 @@ def test_crater_time_and_growth_stopped():
     D = 75e3 * (1 - np.exp(-t / 20.0))
     V = np.concatenate([np.linspace(0, 4e13, 8), np.linspace(3.9e13, 3.0e13, 12)])
     assert crater_time(t, V) == 70.0
-    assert not growth_stopped(t[:4], D[:4], 30.0)
+    assert not growth_stopped(t[:4], D[:4], window=30.0)
     # the diameter changes by < 1 % over the last 30 s (3 intervals) only late in the history
-    assert growth_stopped(t, D, 30.0, rel_tol=0.01)
-    ts = growth_stop_time(t, D, 30.0, rel_tol=0.01)
+    assert growth_stopped(t, D, window=30.0, rel_tol=0.01)
+    ts = growth_stop_time(t, D, window=30.0, rel_tol=0.01)
     k = np.flatnonzero(t == ts)[0]
     w = D[k - 3:k + 1]
     assert w.max() - w.min() <= 0.01 * w[-1]
@@ -166,18 +166,19 @@ def test_crater_time_and_growth_stopped():
     assert w.max() - w.min() > 0.01 * w[-1]
     # volume past its maximum also stops it
     growing = np.linspace(1e3, 5e4, t.size)
-    assert growth_stopped(t, growing, 30.0, volumes=V)
-    assert not growth_stopped(t, growing, 30.0, volumes=np.linspace(0, 1, t.size))
+    assert growth_stopped(t, growing, window=30.0, volumes=V)
+    assert not growth_stopped(t, growing, window=30.0, volumes=np.linspace(0, 1, t.size))
     # one-dx absolute tolerance
-    assert growth_stopped(t[:5], [10e3, 10.4e3, 10.8e3, 10.9e3, 11e3], 30.0, abs_tol=1e3)
+    assert growth_stopped(t[:5], [10e3, 10.4e3, 10.8e3, 10.9e3, 11e3], window=30.0, abs_tol=1e3)
 
 
 def test_growth_stop_does_not_depend_on_the_output_interval():
     """The plateau is a time window: D(t) = D_inf (1 - exp(-t / tau)) has changed by less than 1 % of D over a
     window w from t*(w) = tau ln((exp(w / tau) - 1 + 0.01) / 0.01) on (the analytic stop).  The window of outputs
-    spans w to w + one interval (plateau_start), so the history sampled at any interval must stop between t*(w) and
-    t*(w + interval) + interval.  (Counted in outputs, as before, 3 outputs stopped at 28.5 / 36 / 51 / 66 s at
-    intervals of 0.5 / 1 / 3 / 6 s; here t*(9 s) = 49.9 s.)"""
+    spans w_eff = max(w, 3 intervals) to w_eff + one interval (plateau_start), so the history sampled at any interval
+    must stop between t*(w_eff) and t*(w_eff + interval) + interval: the same stop for every interval up to w / 3.
+    (Counted in outputs, as before, 3 outputs stopped at 28.5 / 36 / 51 / 66 s at intervals of 0.5 / 1 / 3 / 6 s;
+    here t*(9 s) = 49.9 s.)"""
     tau, w, d_inf = 10.0, 9.0, 80e3
 
     def t_star(win):
@@ -185,8 +186,9 @@ def test_growth_stop_does_not_depend_on_the_output_interval():
 
     for every in (0.5, 1.0, 3.0, 6.0):
         t = np.arange(0.0, 200.0, every)
-        ts = growth_stop_time(t, d_inf * (1 - np.exp(-t / tau)), w, rel_tol=0.01)
-        assert t_star(w) <= ts <= t_star(w + every) + every + 1e-9, (every, ts, t_star(w))
+        ts = growth_stop_time(t, d_inf * (1 - np.exp(-t / tau)), window=w, rel_tol=0.01)
+        w_eff = max(w, 3 * every)
+        assert t_star(w_eff) <= ts <= t_star(w_eff + every) + every + 1e-9, (every, ts, t_star(w_eff))
 
 
 def test_ballistic_apex():
@@ -487,8 +489,8 @@ def test_volume_drop_stop_does_not_depend_on_the_output_interval():
     """A cavity volume V(t) = (t / tau)^2 exp(-t / tau) peaks at 2 tau and falls below 0.99 of the sampled maximum at
     t_d (root of the analytic V).  The drop must last the drop window dw: sampled at any interval the history
     stops in (t_d + dw - interval, t_d + dw + interval] (the output before the window then lies before t_d, the
-    ones in it after).  (Counted in outputs, as before, one output below 0.99 V_max was enough: at 1 s that
-    stopped at t_d + 1 s.)"""
+    ones in it after).  (Counted in outputs, as before, one output below 0.99 V_max was enough: at 0.5 / 1 / 2 s
+    that stopped at the first output after t_d = 33.1 s, 33.5 / 34 / 34 s.)"""
     tau, dw = 15.0, 3.0
 
     def vol(t):
@@ -503,5 +505,5 @@ def test_volume_drop_stop_does_not_depend_on_the_output_interval():
             lo, hi = (mid, hi) if vol(mid) > 0.99 * V.max() else (lo, mid)
         t_d = 0.5 * (lo + hi)
         growing = np.linspace(1e3, 9e4, t.size)          # no diameter plateau: the volume rule alone
-        ts = growth_stop_time(t, growing, 1e6, rel_tol=0.01, volumes=V, drop_window=dw)
+        ts = growth_stop_time(t, growing, window=1e6, rel_tol=0.01, volumes=V, drop_window=dw)
         assert t_d + dw - every < ts <= t_d + dw + every + 1e-9, (every, ts, t_d)

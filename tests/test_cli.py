@@ -40,6 +40,8 @@ def test_params():
     (["elastic_collision", "--precision", "fp16"], "precision = 'fp16' is not one of"),
     (["elastic_collision", "--set", "velocity"], "is not of the form NAME=VALUE"),
     (["elastic_collision", "--device", "cuda:7"], "device = 'cuda:7' is not available"),
+    # the gravity-regime crater analysis needs g > 0 (before: a traceback after the whole run)
+    (["kt_impact", "--resolution", "4", "--set", "planet_gravity=0"], "planet_gravity must be > 0 in mode=modern"),
 ])
 def test_bad_input(tmp_path, args, needle):
     out = tmp_path / "out"

@@ -71,9 +71,10 @@ def test_vertical_3d_against_axisymmetric_at_16(oblique, tmp_path_factory):
 @pytest.mark.parametrize("angle", [
     60,
     pytest.param(45, marks=pytest.mark.xfail(strict=True, reason="measured at resolution 16 (one H100): "
-                 "D_tc(45)/D_tc(90) = 0.989 against (sin 45)^(1/3) = 0.891, +11.0 % (1.024, +14.9 %, in the runs "
-                 "before docs/axisymmetric.md 16.12: the 45 deg volumes at 27 and 30 s differ by 0.1 % and D there "
-                 "by 3.5 %); over the outputs within 1 % of the largest volume the ratio spans 0.967-1.043 (+8.6 "
+                 "D_tc(45)/D_tc(90) = 0.989 against (sin 45)^(1/3) = 0.891, +11.0 % (1.024, +14.9 %, in the run "
+                 "before docs/axisymmetric.md 16.12, which took the output at 30 s: since, the 45 deg volumes at 27 "
+                 "and 30 s differ by 0.1 % and D there by 3.5 %); over the outputs within 1 % of the largest volume "
+                 "the ratio spans 0.967-1.043 (+8.6 "
                  "to +17 %) at 3-s outputs and 0.993-1.028 (+11.4 to +15.4 %) at 1-s outputs (section 17); "
                  "the volume ratio 0.75 "
                  "(sin 45 = 0.71); D nearly independent of the angle above 45 deg, as Davison & Collins 2022 and "

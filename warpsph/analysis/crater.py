@@ -324,47 +324,50 @@ def crater_time(history_times, volumes):
     return float(t[int(np.nanargmax(v))])
 
 
-# The growth criterion in time, for an impactor of diameter L at speed U: the diameter plateau over 1.5 L / U and a
-# volume drop that lasts 0.5 L / U (9 s and 3 s for kt_impact's 30 km at 5 km/s: 3 outputs and 1 output of its
-# default 3 s interval, so that runs at the default interval stop where they did when the rule counted outputs).
-GROWTH_WINDOW_TRANSITS = 1.5
-VOLUME_DROP_TRANSITS = 0.5
+# The growth criterion's windows, as fractions of the gravity-regime formation time T (analysis.scaling
+# formation_time): the diameter plateau over T / 6, the volume drop over T / 18.  For kt_impact's default (T = 53.9 s)
+# and the Collins et al. 2020 preset (52.4 s) that is 9.0 / 8.7 s and 3.0 / 2.9 s, i.e. 3 outputs and 1 output of the
+# case's default 3-s interval: the rule as it was when it counted outputs.  Each window also spans at least that
+# many output intervals (plateau_start's min_intervals), so coarser outputs keep the old count.
+GROWTH_WINDOW_FRACTION = 1.0 / 6.0
+VOLUME_DROP_FRACTION = 1.0 / 18.0
+PLATEAU_INTERVALS = 3       # the diameter plateau spans at least 3 output intervals, the volume drop at least 1
 VOLUME_DROP = 0.01          # a volume this far below the maximum is a drop, not particle noise
 
 
-def growth_window(impactor_diameter, velocity):
-    """growth_stopped's windows [s] for an impactor of diameter L [m] at speed U [m/s]: dict(window=1.5 L / U,
-    drop_window=0.5 L / U)."""
-    transit = impactor_diameter / velocity
-    return dict(window=GROWTH_WINDOW_TRANSITS * transit, drop_window=VOLUME_DROP_TRANSITS * transit)
+def growth_window(formation_time):
+    """growth_stopped's windows [s] for a crater of formation time T [s]: dict(window=T / 6, drop_window=T / 18)."""
+    return dict(window=GROWTH_WINDOW_FRACTION * formation_time, drop_window=VOLUME_DROP_FRACTION * formation_time)
 
 
-def plateau_start(times, window):
+def plateau_start(times, window, min_intervals=1):
     """Index of the first output of the window ending at the last output: the last output at least ``window``
-    seconds before it (so that the window spans >= ``window`` whatever the output interval); None when the
-    history does not reach back that far."""
+    seconds (to 1e-9 relative) and at least ``min_intervals`` outputs before it, so that the window spans >= ``window``
+    whatever the output interval; None when the history does not reach back that far."""
     t = np.asarray(times, dtype=float)
-    if window <= 0:
+    if not window > 0:
         raise ValueError("window must be > 0 s")
-    k = np.flatnonzero(t <= t[-1] - window) if t.size else np.array([], dtype=int)
-    return int(k[-1]) if k.size else None
+    if t.size <= min_intervals:
+        return None
+    k = np.flatnonzero(t <= t[-1] - window * (1.0 - 1e-9))
+    return min(int(k[-1]), t.size - 1 - min_intervals) if k.size else None
 
 
-def growth_stopped(times, diameters, window, rel_tol=0.01, abs_tol=0.0, volumes=None, volume_drop=VOLUME_DROP,
+def growth_stopped(times, diameters, *, window, rel_tol=0.01, abs_tol=0.0, volumes=None, volume_drop=VOLUME_DROP,
                    drop_window=None):
     """Has the transient crater stopped growing at the last output?
 
-    Rule (either condition is enough), in time rather than in outputs (counted in outputs, kt_impact at
-    resolution 8 with outputs every 1 s instead of 3 s stopped at 23 s on a one-output dip of the volume,
-    D_tc 62.0 km against 69.6 km; docs/axisymmetric.md section 17):
-      (a) diameter plateau: over the last ``window`` seconds (from the last output at least ``window``
-          before the last one, plateau_start) every output has a finite diameter and their spread
-          max - min is <= max(rel_tol x last diameter, abs_tol); i.e. the diameter changed by less than
-          1 % (default) or less than ``abs_tol`` (pass abs_tol = dx for "one dx") in that time;
-      (b) volume past its maximum: ``volumes`` are given, the maximum volume lies at or before the start of
-          the last ``drop_window`` seconds (plateau_start; default window / 3), and every output after that
-          start is below the maximum by more than ``volume_drop`` (a fraction, default 1 %, to ride over
-          particle noise).
+    Rule (either condition is enough), in time rather than in outputs.  (Counted in outputs, kt_impact with outputs
+    every 1 s instead of 3 s stopped on a 3-s diameter plateau within dx at resolution 16, D_tc 66.2 km against
+    75.3 km, and on a one-output dip of the volume at resolution 8; docs/axisymmetric.md section 17.)
+      (a) diameter plateau: over the last ``window`` seconds and at least 3 output intervals (plateau_start)
+          every output has a finite diameter and their spread max - min is <= max(rel_tol x last diameter,
+          abs_tol); i.e. the diameter changed by less than 1 % (default) or less than ``abs_tol`` (pass abs_tol =
+          dx for "one dx") in that time;
+      (b) volume past its maximum: ``volumes`` are given, the maximum volume lies at or before the start of the
+          last ``drop_window`` seconds and at least 1 output interval (plateau_start; default window / 3), and every
+          output after that start is below the maximum by more than ``volume_drop`` (a fraction, default 1 %, to
+          ride over particle noise).
     ``times`` must be increasing and match ``diameters`` (it fixes the order of outputs).
     """
     t = np.asarray(times, dtype=float)
@@ -375,7 +378,7 @@ def growth_stopped(times, diameters, window, rel_tol=0.01, abs_tol=0.0, volumes=
         raise ValueError("times must be strictly increasing")
     if t.size == 0:
         return False
-    k0 = plateau_start(t, window)
+    k0 = plateau_start(t, window, PLATEAU_INTERVALS)
     if k0 is not None:
         w = D[k0:]
         if np.all(np.isfinite(w)) and w[-1] > 0:
@@ -386,7 +389,7 @@ def growth_stopped(times, diameters, window, rel_tol=0.01, abs_tol=0.0, volumes=
         V = np.asarray(volumes, dtype=float)
         if V.shape != t.shape:
             raise ValueError("volumes must match times")
-        kd = plateau_start(t, window / 3.0 if drop_window is None else drop_window)
+        kd = plateau_start(t, window / 3.0 if drop_window is None else drop_window, 1)
         if np.isfinite(V).any() and kd is not None:
             k = int(np.nanargmax(V))
             vmax = V[k]
@@ -396,15 +399,15 @@ def growth_stopped(times, diameters, window, rel_tol=0.01, abs_tol=0.0, volumes=
     return False
 
 
-def growth_stop_time(times, diameters, window, rel_tol=0.01, abs_tol=0.0, volumes=None, volume_drop=VOLUME_DROP,
+def growth_stop_time(times, diameters, *, window, rel_tol=0.01, abs_tol=0.0, volumes=None, volume_drop=VOLUME_DROP,
                      drop_window=None):
     """First output time at which ``growth_stopped`` holds on the history up to it; None if never."""
     t = np.asarray(times, dtype=float)
     D = np.asarray(diameters, dtype=float)
     V = None if volumes is None else np.asarray(volumes, dtype=float)
     for k in range(1, t.size + 1):
-        if growth_stopped(t[:k], D[:k], window, rel_tol, abs_tol, None if V is None else V[:k], volume_drop,
-                          drop_window):
+        if growth_stopped(t[:k], D[:k], window=window, rel_tol=rel_tol, abs_tol=abs_tol,
+                          volumes=None if V is None else V[:k], volume_drop=volume_drop, drop_window=drop_window):
             return float(t[k - 1])
     return None
 
@@ -422,7 +425,10 @@ def plateau_range(volumes, values, volume_drop=VOLUME_DROP):
     if not np.isfinite(V).any():
         return float("nan"), float("nan"), 0
     sel = np.isfinite(V) & (V >= (1.0 - volume_drop) * np.nanmax(V))
-    return float(np.nanmin(x[sel])), float(np.nanmax(x[sel])), int(sel.sum())
+    xs = x[sel][np.isfinite(x[sel])]
+    if not xs.size:
+        return float("nan"), float("nan"), int(sel.sum())
+    return float(xs.min()), float(xs.max()), int(sel.sum())
 
 
 # ---- the volume-fraction floor: one rule for (r, z) and 3D (issue 10, docs/axisymmetric.md section 8) ----------

@@ -121,7 +121,7 @@ def impact_report(parts, geometry, dx, impactor_diameter, velocity, rho_impactor
         ht = np.asarray(history["times"], dtype=float)
         hv = np.asarray(history["volumes"], dtype=float) if "volumes" in history else None
         hd = np.asarray(history["diameters"], dtype=float) if "diameters" in history else None
-        gk = dict(growth_window(impactor_diameter, velocity), rel_tol=0.01, abs_tol=float(dx))
+        gk = dict(growth_window(sc["formation_time"]), rel_tol=0.01, abs_tol=float(dx))
         gk.update(growth_kwargs or {})
         hist = dict(n_outputs=int(ht.size))
         hist["crater_time"] = crater_time(ht, hv) if hv is not None else float("nan")
@@ -131,8 +131,8 @@ def impact_report(parts, geometry, dx, impactor_diameter, velocity, rho_impactor
         if hd is not None:
             hist["growth_stopped"] = bool(growth_stopped(ht, hd, volumes=hv, **gk))
             hist["growth_stop_time"] = growth_stop_time(ht, hd, volumes=hv, **gk)
-        elif hv is not None:
-            hist["growth_stopped"] = bool(hv.size >= 2 and np.nanargmax(hv) < hv.size - 1)
+        elif hv is not None:       # volumes alone: the volume-drop rule
+            hist["growth_stopped"] = bool(growth_stopped(ht, np.full(ht.shape, np.nan), volumes=hv, **gk))
         hist["growth_rule"] = ("diameter spread over the last `window` seconds <= max(rel_tol*D, abs_tol)"
                                " or volume below its maximum by > volume_drop for the last `drop_window` seconds")
         hist["growth_params"] = gk

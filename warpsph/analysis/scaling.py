@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-__all__ = ["impactor_mass", "pi2", "pi_scaling", "collins_transient_diameter",
+__all__ = ["impactor_mass", "pi2", "formation_time", "pi_scaling", "collins_transient_diameter",
            "collins_final_diameter", "ejecta_mass_faster_than"]
 
 
@@ -52,6 +52,15 @@ def collins_final_diameter(transient_diameter, simple_complex_diameter=3.2e3):
     dtc_km = transient_diameter / 1e3
     dc_km = simple_complex_diameter / 1e3
     return 1e3 * 1.17 * dtc_km ** 1.13 / dc_km ** 0.13
+
+
+def formation_time(impactor_diameter, velocity, g):
+    """Gravity-regime formation time of the transient crater [s]: T = 0.8 (L/U) pi2^-0.61 (BRIEF sec. 3, after
+    Schmidt & Housen 1987); g > 0."""
+    if not float(g) > 0:
+        raise ValueError("the gravity-regime formation time needs g > 0 (the planet's gravity)")
+    L, U = float(impactor_diameter), float(velocity)
+    return 0.8 * (L / U) * pi2(L, U, g) ** -0.61
 
 
 def pi_scaling(impactor_diameter, velocity, rho_impactor, rho_target, g, C_D=1.6, beta=0.22,
@@ -86,8 +95,7 @@ def pi_scaling(impactor_diameter, velocity, rho_impactor, rho_target, g, C_D=1.6
     V = C_V * mv * p2 ** -gamma
     # depth/diameter = 1/(2 sqrt 2): Collins et al. 2005, Eq. 22
     depth = D / (2.0 * math.sqrt(2.0))
-    # T = 0.8 (L/U) pi2^-0.61: BRIEF sec. 3 gravity-regime formation time (after Schmidt & Housen 1987)
-    T = 0.8 * (L / U) * p2 ** -0.61
+    T = formation_time(L, U, g)
     Dc = collins_transient_diameter(L, U, rho_impactor, rho_target, g)
     return dict(pi2=p2, impactor_mass=m, transient_diameter=D, transient_volume=V,
                 transient_mass=rho_target * V, transient_depth=depth, formation_time=T,
