@@ -81,7 +81,10 @@ PARAMS = [
     Param("target_depth", None, "m", lo=1e3, hi=1e8, optional=True, help="target depth (modern 6 L; 3d 2 L, which confines the crater like the half-width; thesis 45 dx)"),
     Param("fine_fraction", 1e-3, "1", lo=0.0, hi=1.0, help="fine-dust (< 1 um) fraction of stratospheric ejecta "
           "(O'Keefe & Ahrens 1982)"),
-    Param("planet_gravity", 9.81, "m/s^2", lo=0.0, hi=100.0, help="g for ballistic apexes and scaling"),
+    # > 0: the report's pi scaling and the growth criterion's windows are the gravity regime's (with 0 a run failed
+    # in its final analysis); `gravity` is the dynamics' (0 allowed)
+    Param("planet_gravity", 9.81, "m/s^2", lo=1e-6, hi=100.0,
+          help="g for ballistic apexes, pi scaling and the growth criterion's windows"),
     Param("launch_height", None, "m", lo=0.0, hi=1e6, optional=True,
           help="launch surface height above the pre-impact surface for the ejecta launch records (default 1 dx)"),
     Param("porosity", 0.0, "1", lo=0.0, hi=0.8, help="target porosity (ε-α model, Wünnemann et al. 2006; "
@@ -152,11 +155,6 @@ def target_material(v):
 
 def build(v):
     L, U = v["impactor_diameter"], v["velocity"]
-    if v["mode"] != "thesis" and not v["planet_gravity"] > 0:
-        # the crater analysis (pi scaling, the growth criterion's windows) is the gravity regime's; before this
-        # check a run with g = 0 failed in its final analysis
-        raise InputError("parameter planet_gravity must be > 0 in mode=modern (its lithostatic target, growth "
-                         "criterion and crater scaling are the gravity regime's; mode=thesis has no gravity)")
     R = L / 2
     dx = R / v["resolution"]
     mat = material(v)

@@ -176,7 +176,7 @@ def test_growth_stop_does_not_depend_on_the_output_interval():
     """The plateau is a time window: D(t) = D_inf (1 - exp(-t / tau)) has changed by less than 1 % of D over a
     window w from t*(w) = tau ln((exp(w / tau) - 1 + 0.01) / 0.01) on (the analytic stop).  The window of outputs
     spans w_eff = max(w, 3 intervals) to w_eff + one interval (plateau_start), so the history sampled at any interval
-    must stop between t*(w_eff) and t*(w_eff + interval) + interval: the same stop for every interval up to w / 3.
+    must stop between t*(w_eff) and t*(w_eff + interval) + interval: the same lower bound for every interval up to w / 3.
     (Counted in outputs, as before, 3 outputs stopped at 28.5 / 36 / 51 / 66 s at intervals of 0.5 / 1 / 3 / 6 s;
     here t*(9 s) = 49.9 s.)"""
     tau, w, d_inf = 10.0, 9.0, 80e3

@@ -41,7 +41,7 @@ def test_params():
     (["elastic_collision", "--set", "velocity"], "is not of the form NAME=VALUE"),
     (["elastic_collision", "--device", "cuda:7"], "device = 'cuda:7' is not available"),
     # the gravity-regime crater analysis needs g > 0 (before: a traceback after the whole run)
-    (["kt_impact", "--resolution", "4", "--set", "planet_gravity=0"], "planet_gravity must be > 0 in mode=modern"),
+    (["kt_impact", "--resolution", "4", "--set", "planet_gravity=0"], "planet_gravity = 0.0 is out of range"),
 ])
 def test_bad_input(tmp_path, args, needle):
     out = tmp_path / "out"

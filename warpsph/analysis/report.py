@@ -133,8 +133,9 @@ def impact_report(parts, geometry, dx, impactor_diameter, velocity, rho_impactor
             hist["growth_stop_time"] = growth_stop_time(ht, hd, volumes=hv, **gk)
         elif hv is not None:       # volumes alone: the volume-drop rule
             hist["growth_stopped"] = bool(growth_stopped(ht, np.full(ht.shape, np.nan), volumes=hv, **gk))
-        hist["growth_rule"] = ("diameter spread over the last `window` seconds <= max(rel_tol*D, abs_tol)"
-                               " or volume below its maximum by > volume_drop for the last `drop_window` seconds")
+        hist["growth_rule"] = ("diameter spread over the last `window` seconds (and >= 3 output intervals) <= "
+                               "max(rel_tol*D, abs_tol), or every output of the last `drop_window` seconds (>= 1 "
+                               "interval) below an earlier maximum volume by > volume_drop")
         hist["growth_params"] = gk
 
     ratios = dict(
