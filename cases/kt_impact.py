@@ -36,7 +36,7 @@ import numpy as np
 
 from warpsph.analysis import (crater_metrics, crater_metrics_fraction, ejecta_table, excavated_mass, growth_stopped,
                               growth_window, impact_report, physical_masses, write_ejecta_csv, write_report)
-from warpsph.analysis.crater import PLATEAU_INTERVALS, plateau_range, plateau_start
+from warpsph.analysis.crater import PLATEAU_INTERVALS, plateau_start
 from warpsph.analysis.scaling import formation_time
 from warpsph.analysis.impact_ejecta import ejecta_analysis, write_deposit_csv
 from warpsph.analysis.launch import launch_table, write_launch_files
@@ -412,15 +412,15 @@ def metrics(result, v):
     if warn:
         result.summary["warnings"].append(warn)      # the runner writes summary.json after metrics
     rows = result.history
-    # the spread of D over the outputs whose volume is within the growth criterion's 1 % of the largest
-    d_lo, d_hi, n_plateau = plateau_range([r["crater_volume"] for r in rows], [r["crater_diameter"] for r in rows])
+    # the spread of D over the outputs whose volume is within the growth criterion's 1 % of the largest (the report's)
+    dp = (rep.get("history") or {}).get("diameter_plateau") or dict(min=float("nan"), max=float("nan"), outputs=0)
     e0 = rows[0]["kinetic_energy"] + abs(rows[0]["internal_energy"])
     # energy accounting over the run: kinetic + internal + gravitational potential
     acc = max(abs(r["total_energy"] - rows[0]["total_energy"]) for r in rows) / e0
     return dict(
         transient_crater_diameter=cr["diameter"], transient_crater_depth=cr["depth"], crater_time=t,
-        transient_crater_diameter_plateau_min=d_lo, transient_crater_diameter_plateau_max=d_hi,
-        crater_plateau_outputs=n_plateau,
+        transient_crater_diameter_plateau_min=dp["min"], transient_crater_diameter_plateau_max=dp["max"],
+        crater_plateau_outputs=dp["outputs"],
         crater_volume=cr["volume_3d_equivalent"], crater_mass=cr["mass_3d_equivalent"],
         excavated_mass=ex["moving_rule"], excavated_mass_thesis_rule=ex["thesis_rule"],
         # the thesis' method: one snapshot at the crater time, flat-planet apexes, a fixed fine fraction
