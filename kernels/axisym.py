@@ -75,34 +75,23 @@ def safe_gradient(dw: Any, r: Any, rij: Any):
 
 
 
-# ---- per-particle consistent pressure work (opt-in Physics.pair_energy = "consistent"; docs/axisymmetric.md 16.8) --
-# The continuity equation's gradient beyond the axis column: the radius-weighted pair sum of pass 1 (real and wall
-# pairs w_j / w_i, axis images |w_j'| / w_i = r_j / r_i: the time derivative of the density (sum_j m_j W_ij) /
-# (2 pi r_i) of Garcia-Senz et al. 2009 MNRAS 392, 346, its axis images carrying the mass m_j) with the
-# plain hoop rate, so that the own-pressure work -(P_i / rho_i) div_w v of pass 2 is (P_i / rho_i^2) d rho_i / dt
-# exactly beyond 2h (out of the axis images' reach); within 2h pass 2's work takes the axis images with their signed
-# weight -r_j (measured in h < r < 2h: 5.2e-3 of max |du/dt| off, the own split 1.4e-3; the signed weight here
-# failed the Taylor bar: docs/axisymmetric.md 16.8).  The same |w_j'| enters pass 1's L_w (the stress rate beyond h
-# and the deviatoric work): kept plain there, the 1:10 density-ratio scene at 1 km/s fell to u = -128 e0.
+# ---- the work-conjugate (r, z) form (opt-in Physics.pair_energy = "consistent"; docs/axisymmetric.md 18) -------------
+# Force and continuity equation are each other's conjugate when the density rate of i is the weighted divergence of
+# the force, d rho_i / dt = -sum_j mu_j (w_j / w_i) (v_j - v_i) . grad W_ij - rho_i L_thth (the time derivative of
+# (sum_j m_j W_ij) / (2 pi r_i), Garcia-Senz et al. 2009 MNRAS 392, 346, eq. 8, whose axis images carry the mass m_j:
+# weight |w_j'| = r_j), and the pressure force's own term carries the same weights, images included; then
+# sum_i m_i (v_i . a_i + du_i / dt) = 0 to round-off and the continuity equation is Galilean invariant along z.  The
+# plain continuity of the default is not that conjugate: a resting fluid cylinder without viscosity is unstable
+# (docs/axisymmetric.md 18).  The hoop terms are then normalised with the grad r of the same even images (no band at
+# the axis), which balances a uniform pressure to round-off up to the axis.
+
+# The continuity equation's gradient of the conjugate form: the radius-weighted pair sum of pass 1 (real and wall
+# pairs w_j / w_i, axis images r_j / r_i) with the hoop rate of L.
 @wp.func
 def weighted_continuity_gradient(Lw_sum: Any, L: Any, rho: Any):
     Lc = Lw_sum / rho
     Lc[2, 2] = L[2, 2]
     return Lc
-
-
-# The zeroth-order self term of particle i's pressure force, -(P_i / rho_i^2) sum_j mu_j grad W_ij (zero in the
-# continuum), taken out radially in the axis column (r < h) while P_i < 0: there the second column is nearer than
-# i's own axis images, so under tension the term pulls i off the axis (the SPH tensile instability, Swegle, Hicks &
-# Attaway 1995 JCP 116, 123) and the own split books its work to u_i (measured: u -> -2e6 J/kg at the Taylor bar's
-# axis-wall corner).  Returns the correcting force per unit mass and its work -v_r f_r (v.f + du = 0: total energy
-# kept; radial only: axial momentum as before).  sgw = sum_j mu_j grad W_ij over the counted pairs.
-@wp.func
-def axis_tension_self_force(x: Any, v: Any, P: Any, rho: Any, sgw: Any, support: Any):
-    f = type(x)()
-    if x[0] < type(support)(0.5) * support and P < type(P)(0.0):
-        f[0] = P / (rho * rho) * sgw[0]
-    return f, -v[0] * f[0]
 
 
 # grad r used by the hoop *force* (and its work): the SPH estimate k away from the axis, the exact e_r

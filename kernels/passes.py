@@ -170,10 +170,13 @@ def build_passes(spec: Spec):
     planar = 1 if geo.kernel_dim(spec.geometry) == 2 else 0
     visc3d = spec.visc_rz3d and axisym and spec.viscosity          # Physics.viscosity_rz = "3d"
     own_energy = spec.pair_energy in ("own", "consistent") and not corrected   # Physics.pair_energy (kernels/terms.py)
-    # pair_energy = "consistent" in (r, z): the continuity equation on the own split's weighted divergence beyond
-    # the axis column (the axis images with their ring radius, in L_w too), and the axis column's tension self term
-    # out (kernels/axisym.py; docs/axisymmetric.md 16.8)
+    # pair_energy = "consistent" in (r, z): the work-conjugate form (docs/axisymmetric.md 18): the continuity equation
+    # on the weighted divergence of the force (axis images with their ring radius |w_j'| = r_j, up to the axis), the
+    # axis images' own-pressure term with that weight too, the hoop terms normalised with the same images' grad r (no
+    # band at the axis: scene_spec selects the consistent geometry), the deviator moved with L_w (kernels/axisym.py)
     rz_consistent = own_energy and spec.pair_energy == "consistent" and axisym and not summation
+    if rz_consistent and not consistent:
+        raise ValueError("pair_energy = 'consistent' in (r, z) takes the consistent hoop terms (warpsph/solver.py)")
     visc_pair = ax.viscosity_rz3d_pair if visc3d else T.monaghan_viscosity
     if spec.hoop_moment != 1.0:
         # Physics.hoop_terms = "lattice": the exact hoop rate, force and work x M, as the pair sums see a uniform P's
@@ -283,7 +286,10 @@ def build_passes(spec: Spec):
                                 if wp.static(summation and not density_pass):
                                     rho_sum += T.density_term(mu_j, wf(q), C.wnorm)
                                 if wp.static(consistent):
-                                    kvec += ax.grad_r_pair(mu_j, weight(image_point(xj, mask, C)), wi, gw)
+                                    wk = weight(image_point(xj, mask, C))
+                                    if wp.static(rz_consistent):
+                                        wk = wp.abs(wk)       # the ring radius of an axis image (kernels/axisym.py)
+                                    kvec += ax.grad_r_pair(mu_j, wk, wi, gw)
                                 # unweighted in every geometry (the continuity equation, the limiter, the stress
                                 # rate within h of the axis); weighted with the axis images' signed weights too
                                 # it made axis particles drift and cost energy (Taylor bar, 40 across: energy
@@ -324,8 +330,7 @@ def build_passes(spec: Spec):
         if wp.static(not summation):
             Rt.r[DRHO, i] = T.continuity_rate(rho, Lg)
             if wp.static(rz_consistent):
-                if xi[0] > real(0.5) * C.support:
-                    Rt.r[DRHO, i] = T.continuity_rate(rho, ax.weighted_continuity_gradient(Lreal, Lg, rho))
+                Rt.r[DRHO, i] = T.continuity_rate(rho, ax.weighted_continuity_gradient(Lreal, Lg, rho))
         if wp.static(spec.porous):
             # ε-α compaction driven by the volumetric strain rate (kernels/eos.py)
             edv = T.volumetric_strain_rate(rho, Rt.r[DRHO, i])
@@ -342,9 +347,17 @@ def build_passes(spec: Spec):
                 # weighted by w_j/w_i, axis images plain (pair_energy = "consistent": |w_j'|/w_i); the hoop rate
                 # with the hoop force's grad r
                 Lw = Lreal / rho
-                Lw[2, 2] = hoop_rate(xi, vi, ax.hoop_grad_r(xi, kvec / rho, C.support))
+                if wp.static(rz_consistent):
+                    Lw[2, 2] = Lg[2, 2]          # the hoop rate of the continuity equation (no band)
+                else:
+                    Lw[2, 2] = hoop_rate(xi, vi, ax.hoop_grad_r(xi, kvec / rho, C.support))
                 eps_w, spin_w = strain_rate_and_spin(Lw)
-                if wp.static(not consistent):
+                if wp.static(rz_consistent):
+                    # the work-conjugate form: S moves with the gradient whose work is booked (section 15), here
+                    # up to the axis, whose images carry the same ring weights as the force's
+                    eps_dot = eps_w
+                    spin = spin_w
+                elif wp.static(not consistent):
                     if xi[0] > real(0.5) * C.support:
                         # beyond the axis column S moves with L_w too, so that the work booked to u_i is the
                         # elastic energy stored in S_i (with the plain gradient the bar's elastic part fell to
@@ -421,7 +434,6 @@ def build_passes(spec: Spec):
         xsph = vec3()
         mu_max = zero
         div_p = zero          # viscosity_rz = "3d": rho_i x the in-plane divergence (pair sum, as pass 1's tr L)
-        sgw = vec3()          # pair_energy = "consistent" in (r, z): sum_j mu_j grad W_ij over the counted pairs
         for mask in range(wp.static(n_mask)):
             if image_active(xi, mask, C):
                 xq = image_point(xi, mask, C)
@@ -441,7 +453,10 @@ def build_passes(spec: Spec):
                             q = r * C.inv_h
                             gw = T.kernel_gradient(rij, r, dwf(q), C.dwnorm)
                             mu_j = m[j] / weight(xj)
-                            wj = weight(image_point(xj, mask, C))   # signed radius of the image
+                            # signed radius of the image (pair_energy = "consistent" in (r, z): its ring radius)
+                            wj = weight(image_point(xj, mask, C))
+                            if wp.static(rz_consistent):
+                                wj = wp.abs(wj)
                             if wp.static(consistent):
                                 kvec += ax.grad_r_pair(mu_j, wj, wi, gw)
                             rhoj = F.r[RHO, j]
@@ -490,9 +505,11 @@ def build_passes(spec: Spec):
                             # forces are not pair-antisymmetric: axial momentum and energy are conserved up
                             # to them (measured, symmetric split: Taylor bar energy 5e-5 .. 4e-4, axial momentum
                             # 5e-4 .. 3e-3; the own split changes the axis pairs' energy defect, section 10).
+                            # With pair_energy = "consistent" the image carries its ring radius r_j instead: the
+                            # force is then the exact conjugate of pass 1's continuity equation (total energy to
+                            # round-off, axial momentum pair by pair) and the normalised hoop force restores the
+                            # balance (docs/axisymmetric.md 18).
                             acc += mu_j * (fpair - visc * gw)
-                            if wp.static(rz_consistent):
-                                sgw += mu_j * gw
                             if wp.static(own_energy):
                                 du += T.pair_energy_rate(mu_j, vij, Qt * gw, visc, gw)
                                 du += T.own_pressure_energy_rate(mu_j, vij, ratio, Pown, rhoi, gw)
@@ -500,12 +517,11 @@ def build_passes(spec: Spec):
                                 du += T.pair_energy_rate(mu_j, vij, fq, visc, gw)
                             if wp.static(spec.xsph):
                                 xsph += T.xsph_term(mu_j, rhoi, rhoj, wf(q), C.wnorm, vij)
-        hf, hdu = hoop_force(xi, vi, Phoop, Shoop, rhoi, ax.hoop_grad_r(xi, kvec / rhoi, C.support))
-        acc += hf
         if wp.static(rz_consistent):
-            sf, sdu = ax.axis_tension_self_force(xi, vi, Phoop, rhoi, sgw, C.support)
-            acc += sf
-            du += sdu
+            hf, hdu = hoop_force(xi, vi, Phoop, Shoop, rhoi, kvec / rhoi)   # the conjugate of pass 1's hoop rate
+        else:
+            hf, hdu = hoop_force(xi, vi, Phoop, Shoop, rhoi, ax.hoop_grad_r(xi, kvec / rhoi, C.support))
+        acc += hf
         if wp.static(not corrected):
             du += hdu                      # corrected: the hoop work is in pass 1's sigma:L/rho
         if wp.static(visc3d):

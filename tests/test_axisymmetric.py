@@ -268,7 +268,7 @@ def test_own_pressure_energy_split_is_energy_compatible(geometry, variant):
     assert np.abs(du - got["symmetric"][3]).max() > 1e-3 * np.abs(du).max()
 
 
-# ---- per-particle consistent pressure work (Physics(pair_energy="consistent"), docs/axisymmetric.md 16.8) ----
+# ---- per-particle consistent pressure work (Physics(pair_energy="consistent"), docs/axisymmetric.md 16.8, 18) ----
 INVISCID_FLUID = ws.Material("fl", 1000.0, ws.LinearEOS(K=1e9))
 
 
@@ -313,11 +313,25 @@ def _images(X):
     return [(X[:, :2] * np.array([sr, sz]), sr) for sr in (1.0, -1.0) for sz in (1.0, -1.0)]
 
 
+def _host_grad_r(x, mu, rho, h):
+    """k_r = (1 / rho_i) sum_j mu_j (r_j - r_i) dW_ij/dr over the particles and their images, the axis images with
+    their ring radius r_j (the hoop terms' grad r of pair_energy = "consistent"), summed on the host."""
+    k = np.zeros(len(x))
+    for Xj, _ in _images(x):
+        d = x[:, None, :2] - Xj[None]
+        q = np.hypot(d[..., 0], d[..., 1])
+        _, dw = _cubic(q / h, h)
+        g = np.where(q > 0, dw / np.where(q > 0, q, 1.0), 0.0) * d[..., 0]
+        k += (mu[None] * (np.abs(Xj[None, :, 0]) - x[:, None, 0]) * g).sum(1)
+    return k / rho
+
+
 def test_consistent_continuity_is_the_density_rate_of_garcia_senz():
-    """Beyond the axis column (r > h) pair_energy = "consistent" moves the density with the time derivative of
-    Garcia-Senz et al. 2009's rho_i = (1 / r_i) sum_j mu_j |w_j| W_ij = (1 / r_i) sum_j m_j W_ij over the particles and
-    their images (the axis images with their ring radius r_j),
-    evaluated here on the host and differentiated along the velocity by central differences (error bound 1e-6 of
+    """pair_energy = "consistent" moves the density with the time derivative of Garcia-Senz et al. 2009's
+    rho_i = (1 / r_i) sum_j mu_j |w_j| W_ij = (1 / r_i) sum_j m_j W_ij over the particles and their images (the axis
+    images with their ring radius r_j), at every particle, the axis column included; its hoop part is the normalised
+    k_r v_r / r_i of the hoop force (k_r summed on the host, _host_grad_r) instead of the exact v_r / r_i.  The rate is
+    evaluated on the host and differentiated along the velocity by central differences (error bound 1e-6 of
     max |d rho/dt|).  The default continuity equation (plain gradient) differs from it by more than 1e-3."""
     a = 1e3
 
@@ -341,54 +355,97 @@ def test_consistent_continuity_is_the_density_rate_of_garcia_senz():
         eps = 1e-7
         rate = (rho_gs(x + eps * v) - rho_gs(x - eps * v)) / (2 * eps)
         r = x[:, 0]
-        # the pair part (the -rho v_r / r of the 1 / r_i factor taken out of both)
-        diff = np.abs((o["drho"] + rho * v[:, 0] / r) - (rate + rho_gs(x) * v[:, 0] / r))
-        err[split] = diff[r > h].max() / np.abs(o["drho"]).max()
+        k = _host_grad_r(x, m / r, rho, h)
+        # the pair part: the code's rate with its hoop part -rho k_r v_r / r taken out, against the summation
+        # density's with its exact hoop part -rho v_r / r (from the 1 / r_i factor) taken out
+        diff = np.abs((o["drho"] + rho * k * v[:, 0] / r) - (rate + rho_gs(x) * v[:, 0] / r))
+        err[split] = diff.max() / np.abs(o["drho"]).max()
     print(err)
     assert err["consistent"] < 1e-6
     assert err["own"] > 1e-3
 
 
-def test_axis_tension_self_force_books_its_work():
-    """pair_energy = "consistent" takes the zeroth-order self term of the pressure force out of the axis column
-    (r < h) under tension (kernels/axisym.py axis_tension_self_force) and books its work to u_i: the change of the
-    radial acceleration is (P_i / rho_i^2) sum_j mu_j dW_ij/dr, summed independently on the host over the pairs and
-    their images (to round-off), within h of the axis only; the axial accelerations are unchanged and the energy
-    balance sum_i m_i (v_i . a_i + du_i/dt) is the own split's to round-off.  A stretched cylinder (P < 0), positions jittered by 0.1 dx, random
-    velocities."""
+def test_consistent_form_balances_a_uniform_pressure_up_to_the_axis():
+    """With pair_energy = "consistent" the own-pressure term of the axis images carries their ring radius, and the
+    hoop force the grad r of those images: for a uniform pressure the radial pair sum plus hoop force is then
+    algebraically zero at every interior particle, the axis column included (to round-off, bound 1e-9 of
+    P/(rho h) as in the test above; the default's near-axis bound there is 0.05, measured 0.016)."""
+    s = 0.99
+
     def init(arr, scene):
-        rng = np.random.default_rng(6)       # the same state for both splits
+        arr["x"][:, :2] *= s
+        arr["rho"][:] = 1000.0 / s ** 3
+    ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent")
+    sim, x, o = lattice("axisymmetric", init, mat=INVISCID_FLUID, physics=ph)
+    inner = (x[:, 0] < s * R - 2.5 * sim.h) & (x[:, 1] < s * H - 2.5 * sim.h)
+    near = inner & (x[:, 0] < 0.5 * sim.support)
+    assert near.sum() > 10
+    scale = 1e9 * (1 / s ** 3 - 1) / (1000.0 * sim.h)
+    print("max |a| / (P/(rho h)): axis column", np.abs(o["a"][near]).max() / scale,
+          "interior", np.abs(o["a"][inner]).max() / scale)
+    assert np.max(np.abs(o["a"][inner])) < 1e-9 * scale
+
+
+def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis():
+    """The force of pair_energy = "consistent" is the conjugate of its continuity equation, images included:
+    sum_i m_i (v_i . a_i + du_i/dt) = 0 to round-off (1e-12 of sum |m v . a|) for random velocities and a perturbed
+    density, and du_i/dt = (P_i / rho_i^2) d rho_i/dt at every particle (1e-12 of max |du/dt|).  The default misses
+    both near the axis (its axis images' pairs are not antisymmetric; measured 4e-3 of the scale near the axis)."""
+    def init(arr, scene):
+        rng = np.random.default_rng(3)
         n = len(arr["x"])
-        arr["x"][:, :2] += 0.1 * DX * rng.uniform(-1.0, 1.0, (n, 2))   # disordered: the self term is not 0
-        arr["v"][:, :2] += 30.0 * rng.standard_normal((n, 2))
-        arr["rho"][:] *= 0.99
-    got = {}
-    for split in ("own", "consistent"):
-        ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy=split)
-        sim, x, o = lattice("axisymmetric", init, mat=INVISCID_FLUID, physics=ph)
-        assert (sim.snapshot()["P"] < 0).all()
-        got[split] = (np.sum(o["m"] * (np.einsum("ij,ij->i", o["v"], o["a"]) + o["du"])),
-                      np.sum(o["m"] * np.abs(o["du"])), o["a"])
-    (bal_o, scale, a_o), (bal_c, _, a_c) = got["own"], got["consistent"]
-    within = x[:, 0] < 1.2 * DX
-    da = np.abs(a_c - a_o)
-    amax = np.abs(a_o).max()
-    assert abs(bal_c - bal_o) < 1e-11 * scale
-    assert da[:, 1].max() <= 1e-14 * amax
-    assert da[~within, 0].max() <= 1e-14 * amax
-    # the force itself: (P_i / rho_i^2) sum_j mu_j dW_ij/dr over the pairs and images, summed on the host
+        arr["v"][:, :2] = rng.standard_normal((n, 2))
+        arr["rho"][:] *= 1 + 1e-3 * rng.standard_normal(n)
+    ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent")
+    sim, x, o = lattice("axisymmetric", init, mat=INVISCID_FLUID, physics=ph)
     snap = sim.snapshot()
-    h, mu = sim.h, o["m"] / x[:, 0]
-    expect = np.zeros(len(x))
-    for Xj, _ in _images(x):
-        d = x[:, None, :2] - Xj[None]
-        q = np.hypot(d[..., 0], d[..., 1])
-        _, dw = _cubic(q / h, h)
-        g = np.where(q > 0, dw / np.where(q > 0, q, 1.0), 0.0) * d[..., 0]
-        expect += (g * mu).sum(1)
-    expect *= snap["P"] / snap["rho"] ** 2
-    assert np.abs((a_c - a_o)[within, 0] - expect[within]).max() < 1e-10 * np.abs(expect[within]).max()
-    assert np.abs(expect[within]).max() > 1e-6 * amax
+    va = o["m"] * np.einsum("ij,ij->i", o["v"], o["a"])
+    print("energy balance", (va + o["m"] * o["du"]).sum() / np.abs(va).sum())
+    assert abs((va + o["m"] * o["du"]).sum()) < 1e-12 * np.abs(va).sum()
+    adiabatic = snap["P"] / snap["rho"] ** 2 * o["drho"]
+    assert np.abs(o["du"] - adiabatic).max() < 1e-12 * np.abs(o["du"]).max()
+
+
+def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
+    """Largest kinetic energy over t_end of a resting fluid cylinder (R = 1 m, H = 2 m, mirror at z = 0, dx = 0.05 m,
+    c = 1000 m/s: t_end = 40 dx / c) without viscosity, whose particles start with random velocities of 1 cm/s rms,
+    relative to its initial kinetic energy."""
+    ph = ws.Physics(av_alpha=0.0, av_beta=0.0, **physics_kw)
+    sc = ws.Scene(geometry=geometry, dx=0.05, physics=ph)
+    sc.add_body(ws.Rectangle(0.0, 1.0, 0.0, 2.0), INVISCID_FLUID)
+    sc.add_boundary(ws.Mirror("y", 0.0))
+    if geometry == "plane":
+        sc.add_boundary(ws.Mirror("x", 0.0))
+    rng = np.random.default_rng(1)
+
+    def init(arr, scene):
+        arr["v"][:, 0] = 0.01 * rng.standard_normal(len(arr["x"]))
+    sc.initializers.append(init)
+    sim = Simulation(sc, "cpu")
+    sim.initialise()
+    k0 = sim.monitors().kinetic
+    kmax = 0.0
+    for k in range(1, 11):
+        sim.advance_to(t_end * k / 10)
+        kmax = max(kmax, sim.monitors().kinetic)
+    return kmax / k0
+
+
+# Energy conservation bounds the kinetic energy of the resting cylinder by its initial value plus the run's energy
+# error (the elastic energy starts at 0): K_max / K0 < 1.5 leaves room for an energy error of half the tiny K0
+# (measured, plane strain: 1.0; pair_energy = "consistent": 0.78 at cfl 0.3).
+@pytest.mark.parametrize("geometry,physics_kw", [
+    ("plane", {}),
+    ("axisymmetric", dict(pair_energy="consistent")),
+    pytest.param("axisymmetric", {}, marks=pytest.mark.xfail(
+        strict=True, reason="the default's continuity equation is not the conjugate of its force: K_max / K0 = 52 "
+                            "here; the growth does not depend on the time step (27-33x at 2 ms for cfl 0.05-0.2), "
+                            "docs/axisymmetric.md 18")),
+], ids=["plane", "rz_consistent", "rz_default"])
+def test_resting_fluid_without_viscosity_stays_at_rest(geometry, physics_kw):
+    growth = _resting_fluid_growth(physics_kw, geometry)
+    print(geometry, physics_kw, "K_max / K0", growth)
+    assert growth < 1.5
 
 
 # ---- particles exactly on a mirror or wall plane ---------------------------------------------------
@@ -646,7 +703,7 @@ def test_consistent_pair_energy_keeps_u_nonnegative(key):
 def test_consistent_pair_energy_bar_keeps_u_nonnegative(tmp_path, res):
     """iron_bar at 10 / 20 / 40 across with pair_energy = "consistent": u >= 0 to round-off at rest (the own split
     with the weighted continuity alone stopped on the sound-speed guard at 10 across and ended at -1.7e6 J/kg at 40,
-    from the axis column's tension self term; section 16.8).  Measured u_min +6.5 / +5.1 / +4.1 J/kg."""
+    section 16.8).  Measured with the conjugate form of section 18: u_min +7.3 / +5.1 / +3.9 J/kg."""
     r = cases.get("iron_bar").run(out=str(tmp_path), resolution=res, write_frames=False, pair_energy="consistent")
     u = r.snapshot["u"]
     print(res, "u_min", u.min(), "D1/D0", r.summary["metrics"]["footprint_ratio"],

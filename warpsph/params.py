@@ -126,9 +126,11 @@ SOLVER_PARAMS = [
           help="pressure work of a particle pair in du/dt: split half and half (default, thesis eq. 4-[14]), "
                "charged with each particle's own pressure (own: Price 2012; same total energy, keeps u from being "
                "drained by neighbours' pressures: docs/axisymmetric.md section 10), or consistent: own, and in "
-               "(r, z) the continuity equation on the same radius-weighted divergence and the axis column's "
-               "tension self-force removed (experimental: docs/axisymmetric.md section 16.8; with "
-               "hoop_terms=consistent the Taylor bar at 10 across stops on a guard, section 16.9)"),
+               "(r, z) the work-conjugate form: the continuity equation on the force's radius-weighted divergence, "
+               "axis images with their ring radius, hoop terms normalised with the same grad r (so total energy is "
+               "kept to round-off, a uniform pressure balances up to the axis and a resting fluid without "
+               "viscosity stays at rest, which the default does not; experimental: docs/axisymmetric.md section 18; "
+               "not with hoop_terms=lattice)"),
     Param("gradient", "standard", kind="choice", choices=("standard", "corrected"),
           help="velocity gradient and stress force: standard SPH (default) or the corrected (normalised) "
                "kernel gradient with its energy-consistent force (issue 10, experimental: docs/axisymmetric.md)"),

@@ -235,7 +235,8 @@ class Physics:
     #                                   reduction of the 3D continuum limit, opt-in: docs/axisymmetric.md section 9)
     pair_energy: str = "symmetric"    # pressure work of a pair: symmetric (half each, thesis eq. 4-[14]) | own
     #                                   (each particle's own P_i, Price 2012; kernels/terms.py) | consistent (own;
-    #                                   in (r, z) with its continuity gradient: kernels/axisym.py, opt-in)
+    #                                   in (r, z) the work-conjugate form with its own hoop terms: kernels/axisym.py,
+    #                                   opt-in, docs/axisymmetric.md section 18)
     gradient: str = "standard"        # standard | corrected: the normalised kernel gradient B_i grad W
     #                                   (Randles & Libersky 1996) in L and the stress force (docs/axisymmetric.md §7)
     fields: tuple = ()                # optional declared per-particle fields to carry (kernels/fields.py),
@@ -270,6 +271,8 @@ class Physics:
         need(self.pair_energy in ("symmetric", "own", "consistent"), "pair_energy", "symmetric, own, consistent")
         need(self.pair_energy != "consistent" or self.density_method == "continuity", "pair_energy",
              "symmetric or own with density_method = summation (consistent changes the continuity equation)")
+        need(self.pair_energy != "consistent" or self.hoop_terms != "lattice", "pair_energy",
+             "symmetric or own with hoop_terms = lattice (consistent normalises its own hoop terms)")
         need(self.gradient == "standard" or self.pair_energy == "symmetric", "pair_energy",
              "symmetric with gradient = corrected (the corrected gradient books the pressure work locally)")
         need(self.gradient == "standard" or self.hoop_terms != "consistent", "gradient",

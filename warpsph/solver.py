@@ -112,7 +112,8 @@ def scene_spec(scene):
     if ph.gradient == "corrected" and any(m.fracture is not None for m in mats):
         raise InputError("the corrected gradient (gradient = 'corrected') and fracture (GradyKipp) are not combined "
                          "yet (the damaged stress would need its work in pass 1)")
-    if geometry == geo.AXISYMMETRIC and ph.hoop_terms == "consistent":
+    if geometry == geo.AXISYMMETRIC and (ph.hoop_terms == "consistent" or ph.pair_energy == "consistent"):
+        # pair_energy = "consistent": the work-conjugate (r, z) form normalises its hoop terms (kernels/axisym.py)
         geometry = geo.AXISYMMETRIC_CONSISTENT
     return Spec(precision=ph.precision, geometry=geometry, kernel=ph.kernel, density=ph.density_method,
                 eos_models=tuple(sorted({m.eos.law().name for m in mats})),
