@@ -547,6 +547,15 @@ def test_bar_runs_with_a_wider_kernel(tmp_path):
     assert res.summary["energy_error"] < 0.01
 
 
+def test_conjugate_bar_runs_with_a_wider_kernel(tmp_path):
+    """The same bar with pair_energy = "consistent", the work-conjugate (r, z) form (docs/axisymmetric.md 18), whose
+    resting fluid stays at rest: it runs to rest below the 1 % warning (measured 9.8e-5, D1/D0 1.537, L1/L0 0.846)."""
+    res = cases.get("iron_bar").run(out=str(tmp_path), write_frames=False, resolution=10, h_factor=1.5,
+                                    pair_energy="consistent")
+    assert res.summary["status"] == "stopped"
+    assert res.summary["energy_error"] < 0.01
+
+
 # ---- the strengthless cylinder against 3D: the footprint gap without strength, axis or stop criterion -------
 # The iron bar with yield_stress = 0 (a Mie-Grueneisen fluid) hitting the wall at 200 m/s, footprint D/D0 at a
 # fixed time t = 20 us (docs/axisymmetric.md section 10), 4 outputs (the output times enter the step sequence:

@@ -89,7 +89,7 @@ SOLVER_PARAMS = [
     Param("kernel", "cubic", kind="choice", choices=tuple(KERNELS), help="smoothing kernel"),
     Param("h_factor", None, "1", lo=0.5, hi=4.0, optional=True, help="smoothing length h / dx (none: the kernel's default; "
           "axisymmetric: with the cubic kernel h >= 1.4 dx makes the axis column unstable in the Taylor bar, "
-          "docs/axisymmetric.md section 10)"),
+          "docs/axisymmetric.md section 10; pair_energy=consistent runs it, section 18)"),
     Param("integrator", "kdk", kind="choice", choices=("kdk", "rk4"), help="time integrator"),
     Param("density_method", "continuity", kind="choice", choices=("continuity", "summation"), help="density formulation"),
     Param("cfl", 0.3, "1", lo=1e-3, hi=1.0, help="Courant number C in dt = C h / max(c_L + |v|)"),
