@@ -21,7 +21,8 @@ The hoop force and its work use the factor g = k_r away from the axis:
 so the hoop force does exactly the work booked in du/dt, per particle, and stays radial (the pair
 sums then conserve axial momentum exactly, as before).  A uniformly compressed lattice cylinder
 balances to round-off away from the axis: there the radial pressure part of pair sum + hoop force is
-algebraically the plane SPH pressure force.  For r < h, g = 1 (the former exact factor): next to the
+algebraically the plane SPH pressure force.  For r < h, g = 1 (the former exact factor; not in the conjugate form
+of pair_energy = "consistent" below, whose even images keep k up to the axis): next to the
 axis the signed images complete the kernel support (no deficit to match), and a force built on the
 SPH k of a disordered neighbourhood, divided by r -> 0, drove the axis column off the axis (Taylor
 bar, 20 across: |u| ~ 1e6 J/kg at the foot, a guard trip).  The hoop *rate* keeps k there (measured
@@ -83,7 +84,9 @@ def safe_gradient(dw: Any, r: Any, rij: Any):
 # sum_i m_i (v_i . a_i + du_i / dt) = 0 to round-off and the continuity equation is Galilean invariant along z.  The
 # plain continuity of the default is not that conjugate: a resting fluid cylinder without viscosity is unstable
 # (docs/axisymmetric.md 18).  The hoop terms are then normalised with the grad r of the same even images (no band at
-# the axis), which balances a uniform pressure to round-off up to the axis.
+# the axis), which balances a uniform pressure to round-off up to the axis.  Every image carries j's ring radius r_j
+# (kernels/passes.py): the axis image's |w_j'|, and a radial wall's image too, whose geometric radius 2 R - r_j would
+# make the two particles of a pair see different weights.
 
 # The continuity equation's gradient of the conjugate form: the radius-weighted pair sum of pass 1 (real and wall
 # pairs w_j / w_i, axis images r_j / r_i) with the hoop rate of L.

@@ -288,24 +288,26 @@ def build_passes(spec: Spec):
                                 if wp.static(consistent):
                                     wk = weight(image_point(xj, mask, C))
                                     if wp.static(rz_consistent):
-                                        wk = wp.abs(wk)       # the ring radius of an axis image (kernels/axisym.py)
+                                        wk = weight(xj)       # every image with j's ring radius (kernels/axisym.py)
                                     kvec += ax.grad_r_pair(mu_j, wk, wi, gw)
-                                # unweighted in every geometry (the continuity equation, the limiter, the stress
-                                # rate within h of the axis); weighted with the axis images' signed weights too
+                                # unweighted in every geometry but pair_energy = "consistent" in (r, z) (the
+                                # continuity equation, the limiter, the stress rate within h of the axis: Lreal
+                                # below is that form's); weighted with the axis images' signed weights too
                                 # it made axis particles drift and cost energy (Taylor bar, 40 across: energy
                                 # error 1.2 % weighted, 0.04 % unweighted)
                                 Lsum += T.velocity_gradient_term(mu_j, vi, vj, gw)
                                 if wp.static(corrected):
                                     Msum += cg.correction_pair(mu_j, rij, gw)
                                 if wp.static(axisym and not corrected):
-                                    if (mask & 1) == 0:
+                                    if wp.static(rz_consistent):
+                                        # every image with j's ring radius r_j: an axis image's |w_j'|, and a radial
+                                        # wall's image r_j instead of its geometric radius, which would make the pair's
+                                        # weights differ between its two particles (kernels/axisym.py)
+                                        Lreal += (mu_j * weight(xj) / wi) * wp.outer(vj - vi, gw)
+                                    elif (mask & 1) == 0:
                                         # (w_j / w_i)-weighted: makes S:L/rho the exact work of the
                                         # radius-weighted stress force of pass 2 (real and wall pairs)
                                         Lreal += (mu_j * weight(image_point(xj, mask, C)) / wi) * wp.outer(vj - vi, gw)
-                                    elif wp.static(rz_consistent):
-                                        # axis images with their ring radius |w_j'| = r_j (kernels/axisym.py)
-                                        Lreal += (mu_j * wp.abs(weight(image_point(xj, mask, C))) / wi) * \
-                                            wp.outer(vj - vi, gw)
                                     else:
                                         Lreal += mu_j * wp.outer(vj - vi, gw)
         rho = F.r[RHO, i]
@@ -453,10 +455,11 @@ def build_passes(spec: Spec):
                             q = r * C.inv_h
                             gw = T.kernel_gradient(rij, r, dwf(q), C.dwnorm)
                             mu_j = m[j] / weight(xj)
-                            # signed radius of the image (pair_energy = "consistent" in (r, z): its ring radius)
+                            # signed radius of the image (pair_energy = "consistent" in (r, z): j's ring radius,
+                            # as in pass 1)
                             wj = weight(image_point(xj, mask, C))
                             if wp.static(rz_consistent):
-                                wj = wp.abs(wj)
+                                wj = weight(xj)
                             if wp.static(consistent):
                                 kvec += ax.grad_r_pair(mu_j, wj, wi, gw)
                             rhoj = F.r[RHO, j]
@@ -525,9 +528,12 @@ def build_passes(spec: Spec):
         if wp.static(not corrected):
             du += hdu                      # corrected: the hoop work is in pass 1's sigma:L/rho
         if wp.static(visc3d):
-            # hoop viscosity of converging rings, with the grad r of the hoop force (exact e_r within h of the axis)
+            # hoop viscosity of converging rings, with the grad r of the hoop force (exact e_r within h of the axis,
+            # but in the conjugate form)
             ghoop = vec3(real(1.0), zero, zero)
-            if wp.static(consistent):
+            if wp.static(rz_consistent):
+                ghoop = kvec / rhoi                  # the conjugate form's hoop grad r (no band)
+            elif wp.static(consistent):
                 ghoop = ax.hoop_grad_r(xi, kvec / rhoi, C.support)
             qth, muh = ax.hoop_viscous_pressure(xi, vi, ghoop, div_p / rhoi, rhoi, ci, C.h, C.av_alpha, C.av_beta)
             hvf, hvdu = ax.hoop_viscous_force(xi, vi, qth, rhoi, ghoop)

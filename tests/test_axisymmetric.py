@@ -274,7 +274,8 @@ INVISCID_FLUID = ws.Material("fl", 1000.0, ws.LinearEOS(K=1e9))
 
 def test_consistent_pressure_work_is_the_continuity_work():
     """The own split books to u_i the work -(P_i / rho_i) x the radius-weighted divergence of pass 2's force; with
-    pair_energy = "consistent" the continuity equation uses that divergence beyond the axis column, so du_i/dt =
+    pair_energy = "consistent" the continuity equation uses that divergence (up to the axis since section 18; here
+    checked beyond the axis images' reach, the axis column being in the test further below), so du_i/dt =
     (P_i / rho_i^2) d rho_i/dt, the adiabatic work of particle i (the pressure analogue of section 15): to round-off
     at every particle out of the axis images' reach (r > 2h).  Fluid (no deviatoric work), no viscosity, a non-linear
     velocity field and a perturbed density (P of both signs).  The own split with the plain continuity misses it."""
@@ -386,24 +387,43 @@ def test_consistent_form_balances_a_uniform_pressure_up_to_the_axis():
     assert np.max(np.abs(o["a"][inner])) < 1e-9 * scale
 
 
-def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis():
+@pytest.mark.parametrize("setup", ["fluid", "elastic_viscous_artificial_stress", "radial_wall"])
+def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis(setup):
     """The force of pair_energy = "consistent" is the conjugate of its continuity equation, images included:
     sum_i m_i (v_i . a_i + du_i/dt) = 0 to round-off (1e-12 of sum |m v . a|) for random velocities and a perturbed
-    density, and du_i/dt = (P_i / rho_i^2) d rho_i/dt at every particle (1e-12 of max |du/dt|).  The default misses
-    both near the axis (its axis images' pairs are not antisymmetric; measured 4e-3 of the scale near the axis)."""
+    density, and (fluid, no viscosity) du_i/dt = (P_i / rho_i^2) d rho_i/dt at every particle (1e-12 of max |du/dt|).
+    Also with strength, viscosity and artificial stress, and with a rigid radial wall at r = R (its images carry
+    j's ring radius; with their geometric radius 2 R - r_j the balance was off by 3e-4).  The default misses it near
+    the axis (its axis images' pairs are not antisymmetric; 4e-3 of the scale near the axis)."""
+    rng = np.random.default_rng(3)
+
     def init(arr, scene):
-        rng = np.random.default_rng(3)
         n = len(arr["x"])
+        arr["x"][:, :2] += 0.05 * DX * rng.uniform(-1.0, 1.0, (n, 2))
         arr["v"][:, :2] = rng.standard_normal((n, 2))
         arr["rho"][:] *= 1 + 1e-3 * rng.standard_normal(n)
-    ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent")
-    sim, x, o = lattice("axisymmetric", init, mat=INVISCID_FLUID, physics=ph)
-    snap = sim.snapshot()
-    va = o["m"] * np.einsum("ij,ij->i", o["v"], o["a"])
-    print("energy balance", (va + o["m"] * o["du"]).sum() / np.abs(va).sum())
-    assert abs((va + o["m"] * o["du"]).sum()) < 1e-12 * np.abs(va).sum()
-    adiabatic = snap["P"] / snap["rho"] ** 2 * o["drho"]
-    assert np.abs(o["du"] - adiabatic).max() < 1e-12 * np.abs(o["du"]).max()
+    kw = dict(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent")
+    mat = INVISCID_FLUID
+    if setup == "elastic_viscous_artificial_stress":
+        kw.update(av_alpha=1.0, av_beta=2.0, artificial_stress=True)
+        mat = MAT
+    sc = ws.Scene(geometry="axisymmetric", dx=DX, physics=ws.Physics(**kw))
+    sc.add_body(ws.Rectangle(0.0, R, 0.0, H), mat)
+    sc.add_boundary(ws.Mirror("y", 0.0))
+    if setup == "radial_wall":
+        sc.add_boundary(ws.Wall("x", R + 0.5 * DX, side=-1))
+    sc.initializers.append(init)
+    sim = Simulation(sc, "cpu")
+    sim.initialise()
+    st, snap = sim.state, sim.snapshot()
+    a, du, drho = st.rate("v").numpy(), st.rate("u").numpy(), st.rate("rho").numpy()
+    m, v = st.m.numpy(), st.F.v.numpy()
+    va = m * np.einsum("ij,ij->i", v, a)
+    print(setup, "energy balance", (va + m * du).sum() / np.abs(va).sum())
+    assert abs((va + m * du).sum()) < 1e-12 * np.abs(va).sum()
+    if setup == "fluid":
+        adiabatic = snap["P"] / snap["rho"] ** 2 * drho
+        assert np.abs(du - adiabatic).max() < 1e-12 * np.abs(du).max()
 
 
 def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
@@ -423,17 +443,20 @@ def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
     sc.initializers.append(init)
     sim = Simulation(sc, "cpu")
     sim.initialise()
-    k0 = sim.monitors().kinetic
-    kmax = 0.0
+    m0 = sim.monitors()
+    k0, e0 = m0.kinetic, m0.kinetic + m0.internal
+    kmax = de = 0.0
     for k in range(1, 11):
         sim.advance_to(t_end * k / 10)
-        kmax = max(kmax, sim.monitors().kinetic)
-    return kmax / k0
+        mon = sim.monitors()
+        kmax = max(kmax, mon.kinetic)
+        de = max(de, abs(mon.kinetic + mon.internal - e0))
+    return kmax / k0, de / k0
 
 
 # Energy conservation bounds the kinetic energy of the resting cylinder by its initial value plus the run's energy
-# error (the elastic energy starts at 0): K_max / K0 < 1.5 leaves room for an energy error of half the tiny K0
-# (measured, plane strain: 1.0; pair_energy = "consistent": 0.78 at cfl 0.3).
+# error (the elastic energy starts at 0): K_max / K0 < 1.5, with the run's energy error below 0.5 K0 checked too
+# (measured: plane strain 0.81, energy error 0.06 K0; pair_energy = "consistent" 0.82, 0.07 K0; at cfl 0.3).
 @pytest.mark.parametrize("geometry,physics_kw", [
     ("plane", {}),
     ("axisymmetric", dict(pair_energy="consistent")),
@@ -443,8 +466,9 @@ def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
                             "docs/axisymmetric.md 18")),
 ], ids=["plane", "rz_consistent", "rz_default"])
 def test_resting_fluid_without_viscosity_stays_at_rest(geometry, physics_kw):
-    growth = _resting_fluid_growth(physics_kw, geometry)
-    print(geometry, physics_kw, "K_max / K0", growth)
+    growth, energy_error = _resting_fluid_growth(physics_kw, geometry)
+    print(geometry, physics_kw, "K_max / K0", growth, "energy error / K0", energy_error)
+    assert energy_error < 0.5
     assert growth < 1.5
 
 

@@ -82,7 +82,8 @@ def test_iron_bar_cpu_vs_cuda(tmp_path):
 def test_opt_in_bar_cpu_vs_cuda(tmp_path, option):
     """Opt-in formulations on both devices: the corrected kernel gradient (kernels/correction.py: the work field B
     written in pass 1, read in pass 2) and the consistent pressure work (kernels/axisym.py: pass 1's weighted
-    continuity, pass 2's axis self-force); the bar of test_iron_bar_cpu_vs_cuda, same metrics and tolerance."""
+    continuity and the ring-radius images of its conjugate form, docs/axisymmetric.md 18); the bar of
+    test_iron_bar_cpu_vs_cuda, same metrics and tolerance."""
     c = cases.get("iron_bar")
     kw = dict(resolution=8, write_frames=False, **option)
     a = c.run(out=str(tmp_path / "cpu"), device="cpu", **kw).summary

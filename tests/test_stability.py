@@ -135,7 +135,8 @@ def test_kdk_beyond_its_stable_courant_number_is_refused(tmp_path, cfl):
     S.bar_scene(cfl=1.0, integrator="rk4").physics.validated()
 
 
-@pytest.mark.parametrize("sets", [["bogus=1"], ["pair_energy=x"], ["pair_energy=consistent", "density_method=summation"]])
+@pytest.mark.parametrize("sets", [["bogus=1"], ["pair_energy=x"], ["pair_energy=consistent", "density_method=summation"],
+                                  ["pair_energy=consistent", "hoop_terms=lattice"]])
 def test_catalogue_refuses_bad_options(tmp_path, sets):
     """benchmarks/stability.py --set: an unknown option, a bad value or options that exclude each other give one line
     on stderr and exit code 2 before any scenario runs; nothing is written."""

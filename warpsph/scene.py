@@ -271,8 +271,9 @@ class Physics:
         need(self.pair_energy in ("symmetric", "own", "consistent"), "pair_energy", "symmetric, own, consistent")
         need(self.pair_energy != "consistent" or self.density_method == "continuity", "pair_energy",
              "symmetric or own with density_method = summation (consistent changes the continuity equation)")
-        need(self.pair_energy != "consistent" or self.hoop_terms != "lattice", "pair_energy",
-             "symmetric or own with hoop_terms = lattice (consistent normalises its own hoop terms)")
+        if self.pair_energy == "consistent" and self.hoop_terms == "lattice":
+            raise InputError("physics options pair_energy = 'consistent' and hoop_terms = 'lattice' exclude each other "
+                             "(in (r, z) the consistent form normalises its own hoop terms)")
         need(self.gradient == "standard" or self.pair_energy == "symmetric", "pair_energy",
              "symmetric with gradient = corrected (the corrected gradient books the pressure work locally)")
         need(self.gradient == "standard" or self.hoop_terms != "consistent", "gradient",
