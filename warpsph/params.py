@@ -107,8 +107,8 @@ SOLVER_PARAMS = [
     Param("as_n", 4.0, "1", lo=1.0, hi=10.0, help="artificial-stress exponent n"),
     Param("xsph", 0.0, "1", lo=0.0, hi=1.0, help="XSPH epsilon (0 = off)"),
     Param("hoop_terms", "exact", kind="choice", choices=("exact", "consistent", "lattice"),
-          help="axisymmetric hoop terms: exact v_r/r (default; with pair_energy=consistent its own normalised "
-               "ones, whatever this says); consistent: normalised with each particle's SPH "
+          help="axisymmetric hoop terms: exact v_r/r (default; pair_energy=consistent uses its own normalised "
+               "terms instead, docs/axisymmetric.md section 18); consistent: normalised with each particle's SPH "
                "grad r (issue 10, experimental: docs/axisymmetric.md); lattice: the exact terms x the kernel's lattice "
                "gradient moment M (0.9908 for the cubic spline at h = 1.2 dx), as the pair sums see a linear field on "
                "the initial lattice, so that a lithostatic or uniformly pressurised lattice is in radial balance "
