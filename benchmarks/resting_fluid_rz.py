@@ -10,13 +10,15 @@ output time: K / K0, the energy change over K0, the rms speed of the axis column
 """
 import argparse
 import json
+import os
 import sys
 
 import numpy as np
 
-import warpsph as ws
-from warpsph.errors import GuardTrip
-from warpsph.solver import Simulation, init_warp
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests"))
+import stability_scenarios as S  # noqa: E402  (the scene: tests/stability_scenarios.py resting_fluid_scene)
+from warpsph.errors import GuardTrip  # noqa: E402
+from warpsph.solver import Simulation, init_warp  # noqa: E402
 
 VARIANTS = {"plane": ("plane", {}), "rz_default": ("axisymmetric", {}),
             "rz_consistent": ("axisymmetric", dict(pair_energy="consistent"))}
@@ -24,17 +26,7 @@ VARIANTS = {"plane": ("plane", {}), "rz_default": ("axisymmetric", {}),
 
 def run(name, cfl, t_end, outputs, seed=1, dx=0.05):
     geometry, opts = VARIANTS[name]
-    fluid = ws.Material("fluid", 1000.0, ws.LinearEOS(K=1e9))
-    sc = ws.Scene(geometry=geometry, dx=dx, physics=ws.Physics(av_alpha=0.0, av_beta=0.0, cfl=cfl, **opts))
-    sc.add_body(ws.Rectangle(0.0, 1.0, 0.0, 2.0), fluid)
-    sc.add_boundary(ws.Mirror("y", 0.0))
-    if geometry == "plane":
-        sc.add_boundary(ws.Mirror("x", 0.0))
-    rng = np.random.default_rng(seed)
-
-    def init(arr, scene):
-        arr["v"][:, 0] = 0.01 * rng.standard_normal(len(arr["x"]))
-    sc.initializers.append(init)
+    sc = S.resting_fluid_scene(geometry, seed=seed, dx=dx, cfl=cfl, **opts)
     sim = Simulation(sc, "cpu")
     sim.initialise()
     axis = sim.snapshot()["x"][:, 0] < dx

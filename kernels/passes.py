@@ -185,6 +185,23 @@ def build_passes(spec: Spec):
         hoop_rate, hoop_force = geo.scaled_hoop_terms(hoop_rate, hoop_force, float(spec.hoop_moment))
     wf, dwf = kern.f, kern.df
 
+    # The weight of j's image in the pair sums: its signed radius (the odd extension of r across the axis), or in the
+    # conjugate form (pair_energy = "consistent" in (r, z)) j's own ring radius for every image, so that each pair's
+    # two particles see the same weights (kernels/axisym.py)
+    @wp.func
+    def image_weight(xj: vec3, mask: int, C: Consts):
+        if wp.static(rz_consistent):
+            return weight(xj)
+        return weight(image_point(xj, mask, C))
+
+    # grad r of the hoop terms (consistent geometry): the SPH estimate k, the exact e_r within h of the axis
+    # (kernels/axisym.py hoop_grad_r), except in the conjugate form, whose even images keep k up to the axis
+    @wp.func
+    def hoop_g(xi: vec3, kvec: vec3, rho: real, C: Consts):
+        if wp.static(rz_consistent):
+            return kvec / rho
+        return ax.hoop_grad_r(xi, kvec / rho, C.support)
+
     # Pairs of particles in different contact groups, and pairs with an image behind a rigid wall, count
     # only while pressing (terms.pressing); a separating pair under tension is dropped from every sum of
     # both passes alike, so pair-wise conservation is kept and bodies can separate.
@@ -286,10 +303,7 @@ def build_passes(spec: Spec):
                                 if wp.static(summation and not density_pass):
                                     rho_sum += T.density_term(mu_j, wf(q), C.wnorm)
                                 if wp.static(consistent):
-                                    wk = weight(image_point(xj, mask, C))
-                                    if wp.static(rz_consistent):
-                                        wk = weight(xj)       # every image with j's ring radius (kernels/axisym.py)
-                                    kvec += ax.grad_r_pair(mu_j, wk, wi, gw)
+                                    kvec += ax.grad_r_pair(mu_j, image_weight(xj, mask, C), wi, gw)
                                 # unweighted in every geometry but pair_energy = "consistent" in (r, z) (the
                                 # continuity equation, the limiter, the stress rate within h of the axis: Lreal
                                 # below is that form's); weighted with the axis images' signed weights too
@@ -299,15 +313,11 @@ def build_passes(spec: Spec):
                                 if wp.static(corrected):
                                     Msum += cg.correction_pair(mu_j, rij, gw)
                                 if wp.static(axisym and not corrected):
-                                    if wp.static(rz_consistent):
-                                        # every image with j's ring radius r_j: an axis image's |w_j'|, and a radial
-                                        # wall's image r_j instead of its geometric radius, which would make the pair's
-                                        # weights differ between its two particles (kernels/axisym.py)
-                                        Lreal += (mu_j * weight(xj) / wi) * wp.outer(vj - vi, gw)
-                                    elif (mask & 1) == 0:
+                                    if (mask & 1) == 0 or wp.static(rz_consistent):
                                         # (w_j / w_i)-weighted: makes S:L/rho the exact work of the
-                                        # radius-weighted stress force of pass 2 (real and wall pairs)
-                                        Lreal += (mu_j * weight(image_point(xj, mask, C)) / wi) * wp.outer(vj - vi, gw)
+                                        # radius-weighted stress force of pass 2 (real and wall pairs; every image
+                                        # in the conjugate form)
+                                        Lreal += (mu_j * image_weight(xj, mask, C) / wi) * wp.outer(vj - vi, gw)
                                     else:
                                         Lreal += mu_j * wp.outer(vj - vi, gw)
         rho = F.r[RHO, i]
@@ -349,10 +359,7 @@ def build_passes(spec: Spec):
                 # weighted by w_j/w_i, axis images plain (pair_energy = "consistent": |w_j'|/w_i); the hoop rate
                 # with the hoop force's grad r
                 Lw = Lreal / rho
-                if wp.static(rz_consistent):
-                    Lw[2, 2] = Lg[2, 2]          # the hoop rate of the continuity equation (no band)
-                else:
-                    Lw[2, 2] = hoop_rate(xi, vi, ax.hoop_grad_r(xi, kvec / rho, C.support))
+                Lw[2, 2] = hoop_rate(xi, vi, hoop_g(xi, kvec, rho, C))
                 eps_w, spin_w = strain_rate_and_spin(Lw)
                 if wp.static(rz_consistent):
                     # the work-conjugate form: S moves with the gradient whose work is booked (section 15), here
@@ -455,11 +462,7 @@ def build_passes(spec: Spec):
                             q = r * C.inv_h
                             gw = T.kernel_gradient(rij, r, dwf(q), C.dwnorm)
                             mu_j = m[j] / weight(xj)
-                            # signed radius of the image (pair_energy = "consistent" in (r, z): j's ring radius,
-                            # as in pass 1)
-                            wj = weight(image_point(xj, mask, C))
-                            if wp.static(rz_consistent):
-                                wj = weight(xj)
+                            wj = image_weight(xj, mask, C)     # as in pass 1
                             if wp.static(consistent):
                                 kvec += ax.grad_r_pair(mu_j, wj, wi, gw)
                             rhoj = F.r[RHO, j]
@@ -520,21 +523,15 @@ def build_passes(spec: Spec):
                                 du += T.pair_energy_rate(mu_j, vij, fq, visc, gw)
                             if wp.static(spec.xsph):
                                 xsph += T.xsph_term(mu_j, rhoi, rhoj, wf(q), C.wnorm, vij)
-        if wp.static(rz_consistent):
-            hf, hdu = hoop_force(xi, vi, Phoop, Shoop, rhoi, kvec / rhoi)   # the conjugate of pass 1's hoop rate
-        else:
-            hf, hdu = hoop_force(xi, vi, Phoop, Shoop, rhoi, ax.hoop_grad_r(xi, kvec / rhoi, C.support))
+        hf, hdu = hoop_force(xi, vi, Phoop, Shoop, rhoi, hoop_g(xi, kvec, rhoi, C))   # pass 1's hoop rate's conjugate
         acc += hf
         if wp.static(not corrected):
             du += hdu                      # corrected: the hoop work is in pass 1's sigma:L/rho
         if wp.static(visc3d):
-            # hoop viscosity of converging rings, with the grad r of the hoop force (exact e_r within h of the axis,
-            # but in the conjugate form)
+            # hoop viscosity of converging rings, with the grad r of the hoop force
             ghoop = vec3(real(1.0), zero, zero)
-            if wp.static(rz_consistent):
-                ghoop = kvec / rhoi                  # the conjugate form's hoop grad r (no band)
-            elif wp.static(consistent):
-                ghoop = ax.hoop_grad_r(xi, kvec / rhoi, C.support)
+            if wp.static(consistent):
+                ghoop = hoop_g(xi, kvec, rhoi, C)
             qth, muh = ax.hoop_viscous_pressure(xi, vi, ghoop, div_p / rhoi, rhoi, ci, C.h, C.av_alpha, C.av_beta)
             hvf, hvdu = ax.hoop_viscous_force(xi, vi, qth, rhoi, ghoop)
             acc += hvf

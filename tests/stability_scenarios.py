@@ -98,6 +98,24 @@ KT_R, KT_RES = 500.0, 4            # impactor radius [m], particles per radius (
 BAR_L0, BAR_D0, BAR_RES, BAR_U = 2.54e-2, 0.76e-2, 8, 200.0
 
 
+def resting_fluid_scene(geometry="axisymmetric", seed=1, dx=0.05, **physics):
+    """A resting fluid cylinder without viscosity (R = 1 m, H = 2 m, mirror at z = 0; plane strain: mirror at x = 0 too;
+    linear EOS K = 1 GPa, rho = 1000 kg/m^3: c = 1000 m/s) whose particles start with random radial velocities of
+    1 cm/s rms (docs/axisymmetric.md section 18; tests/test_axisymmetric.py, benchmarks/resting_fluid_rz.py)."""
+    fluid = Material("fluid", 1000.0, LinearEOS(K=1e9))
+    sc = ws.Scene(geometry=geometry, dx=dx, physics=ws.Physics(**dict(dict(av_alpha=0.0, av_beta=0.0), **physics)))
+    sc.add_body(ws.Rectangle(0.0, 1.0, 0.0, 2.0), fluid)
+    sc.add_boundary(ws.Mirror("y", 0.0))
+    if geometry == "plane":
+        sc.add_boundary(ws.Mirror("x", 0.0))
+    rng = np.random.default_rng(seed)
+
+    def init(arr, scene):
+        arr["v"][:, 0] = 0.01 * rng.standard_normal(len(arr["x"]))
+    sc.initializers.append(init)
+    return sc
+
+
 def impact_scene(impactor, target, v, R=KT_R, res=KT_RES, precision="fp64", geometry="axisymmetric"):
     """kt_impact-like: an axisymmetric sphere of radius R onto a cylinder (radius and depth 3 R), no
     gravity, no walls (so axial momentum is measurable), the bodies in separate contact groups and

@@ -427,20 +427,11 @@ def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis(setup):
 
 
 def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
-    """Largest kinetic energy over t_end of a resting fluid cylinder (R = 1 m, H = 2 m, mirror at z = 0, dx = 0.05 m,
-    c = 1000 m/s: t_end = 40 dx / c) without viscosity, whose particles start with random velocities of 1 cm/s rms,
-    relative to its initial kinetic energy."""
-    ph = ws.Physics(av_alpha=0.0, av_beta=0.0, **physics_kw)
-    sc = ws.Scene(geometry=geometry, dx=0.05, physics=ph)
-    sc.add_body(ws.Rectangle(0.0, 1.0, 0.0, 2.0), INVISCID_FLUID)
-    sc.add_boundary(ws.Mirror("y", 0.0))
-    if geometry == "plane":
-        sc.add_boundary(ws.Mirror("x", 0.0))
-    rng = np.random.default_rng(1)
-
-    def init(arr, scene):
-        arr["v"][:, 0] = 0.01 * rng.standard_normal(len(arr["x"]))
-    sc.initializers.append(init)
+    """Largest kinetic energy over t_end of the resting fluid cylinder of the stability catalogue
+    (stability_scenarios.resting_fluid_scene: dx = 0.05 m, c = 1000 m/s, t_end = 40 dx / c, no viscosity, random
+    velocities of 1 cm/s rms) relative to its initial kinetic energy, and the largest energy change over it."""
+    import stability_scenarios as st
+    sc = st.resting_fluid_scene(geometry, **physics_kw)
     sim = Simulation(sc, "cpu")
     sim.initialise()
     m0 = sim.monitors()
