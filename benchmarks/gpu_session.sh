@@ -27,6 +27,7 @@
 # rz [kt]: the CUDA suite, [kt_impact (r, z) at 80,] the (r, z) bar at 80 / 160 / 320 across (benchmarks/bar_study.py).
 # issue10: the CUDA suite and the (r, z) throughput before/after (benchmarks/out/before: 79ce2ab); kt80rz: kt_impact (r, z) at 80;
 # collins_map: the Collins preset unconfined at resolution 6, its deposit-map inputs back;
+# volume: the CUDA suite, the throughput before/after, kt_impact (r, z) at 80 with the volume weights, +- the axis factor;
 # consistent: the opt-in pair_energy=consistent on a card (its CUDA-suite test and kt_impact (r, z) at 80);
 # kt3dlim: the vertical 3D kt_impact at 16 with av_limiter=van_leer (the limiter stage's first run alone);
 # limiter: the limited viscosity (--set av_limiter=van_leer) in 3D: iron_bar at 40 and 80 across, kt_impact vertical at 16.
@@ -53,10 +54,19 @@ profile() {   # profile_step.py with a label: profile LABEL TIMEOUT ARGS...
   grep -A12 "^| geometry | precision | N | order | state arrays" "$OUT/profile_$label.log" | head -14
 }
 
-cuda_suite() {   # the CUDA suite without tests/test_gpu_validation.py, optionally only what -k $1 selects (168 s on one H200, 2026-12-24)
-  timeout 240 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs ${1:+-k "$1"} \
+cuda_suite() {   # the CUDA suite without tests/test_gpu_validation.py, optionally only what -k $1 selects (239 s on one H200, 2026-12-25)
+  timeout 330 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs ${1:+-k "$1"} \
     --ignore tests/test_gpu_validation.py tests/ > "$OUT/pytest_cuda.txt" 2>&1
   echo "pytest rc=$?"; tail -4 "$OUT/pytest_cuda.txt"
+}
+
+rz_compare() {   # the (r, z) and plane step throughput before/after against the tree in benchmarks/out/before, if there
+  if [ -d benchmarks/out/before ]; then
+    timeout 150 python3 benchmarks/gpu_compare.py --before benchmarks/out/before --device cuda:0 --out "$OUT/cmp" \
+      --variants '[["axisymmetric","fp64","1e6"],["axisymmetric","fp32","1e6 4e6"],["plane","fp32","1e6"]]' \
+      > "$OUT/cmp.log" 2>&1
+    echo "compare rc=$?"; tail -7 "$OUT/cmp.log"
+  fi
 }
 
 case $stage in
@@ -180,12 +190,7 @@ case $stage in
   issue10)  # issue 10's GPU rows on the final kernel: the CUDA suite and, with benchmarks/out/before
             # (the tree before the stress-rate fix, 79ce2ab) the (r, z) and plane throughput before/after
     cuda_suite
-    if [ -d benchmarks/out/before ]; then
-      timeout 150 python3 benchmarks/gpu_compare.py --before benchmarks/out/before --device cuda:0 --out "$OUT/cmp" \
-        --variants '[["axisymmetric","fp64","1e6"],["axisymmetric","fp32","1e6 4e6"],["plane","fp32","1e6"]]' \
-        > "$OUT/cmp.log" 2>&1
-      echo "compare rc=$?"; tail -7 "$OUT/cmp.log"
-    fi
+    rz_compare
     ;;
   kt80rz)   # kt_impact (r, z) at resolution 80 (fp64) on the final kernel, its summary and report back
     timeout 230 python3 -m warpsph.cases kt_impact --device cuda:0 --resolution 80 --no-frames --quiet \
@@ -210,6 +215,18 @@ case $stage in
       --no-frames --quiet --out /tmp/kt80_pc --overwrite > "$OUT/kt80_consistent.log" 2>&1
     echo "kt 80 consistent rc=$?"; grep "^kt_impact:" "$OUT/kt80_consistent.log"
     for f in summary.json report.md report.json; do cp /tmp/kt80_pc/$f "$OUT/kt80_consistent_$f" 2>/dev/null; done
+    ;;
+  volume)   # docs/axisymmetric.md 19: the CUDA suite, the default physics' throughput before/after (benchmarks/out/before),
+            # kt_impact (r, z) at 80 with pair_energy=consistent and the volume weights, without and with the axis factor
+    cuda_suite
+    rz_compare
+    for v in "vol:pair_weights=volume" "volaxis:pair_weights=volume --set axis_factor=kernel"; do
+      n=${v%%:*}
+      timeout 200 python3 -m warpsph.cases kt_impact --device cuda:0 --resolution 80 --set pair_energy=consistent \
+        --set ${v#*:} --no-frames --quiet --out /tmp/kt80_$n --overwrite > "$OUT/kt80_$n.log" 2>&1
+      echo "kt 80 $n rc=$?"; grep "^kt_impact:" "$OUT/kt80_$n.log"
+      cp /tmp/kt80_$n/summary.json "$OUT/kt80_${n}_summary.json" 2>/dev/null
+    done
     ;;
   kt3dlim)  # the vertical 3D kt_impact at 16 with the limited viscosity (the limiter stage's first run, alone), the
             # 3D side of issue 16's vertical check with av_limiter=van_leer (docs/axisymmetric.md 16.9)

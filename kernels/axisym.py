@@ -30,8 +30,10 @@ harmless; it keeps the density consistent).  Brookshaw 2003 and Omang, Boerve & 
 likewise treat the particles within a smoothing length of the axis apart; Owen's Spheral RZ solid
 hydro regularises 1/r there.
 """
+from functools import lru_cache
 from typing import Any
 
+import numpy as np
 import warp as wp
 
 from . import terms as T
@@ -108,6 +110,60 @@ def hoop_grad_r(x: Any, k: Any, support: Any):
         e[0] = type(x[0])(1.0)
         return e
     return k
+
+
+# ---- the axis factor of the conjugate form (opt-in Physics.axis_factor = "kernel"; docs/axisymmetric.md 19) ---------
+# Near the axis the ring-weighted sums of the conjugate form overcount: a uniform density's weighted sum
+# (1/r_i) sum_j m_j W_ij (Garcia-Senz et al. 2009, MNRAS 392, 346, eq. 8, images with their mass) is f(r_i / h) x rho,
+# f = 1 + 2 G(q) / q with G(q) = int_{x > q} (x - q) W_2D(x, y) dx dy (kernel units: the continuum integral of the even
+# extension |r| against the kernel, derived here); f = 1 beyond the support, 1.36 at r = dx / 2 for the cubic spline
+# at h = 1.2 dx (the lattice gives 1.44).  Scaling every weighted pair sum of particle i by s_i = 1 / f(r_i / h)
+# (the idea of Garcia-Senz et al.'s correction of the density near the axis; this form derived here) and taking the
+# hoop coefficient k = (1/rho_i) sum_j mu_j (s_i (w_j - w_i) + w_i (s_j - s_i)) grad W (so that a uniform pressure
+# still balances on the lattice: the transpose of the continuity equation's pair part is then cancelled column by
+# column) keeps the form work-conjugate (the force is still the exact transpose of the continuity equation) and
+# brings the axis column's rates of a linear field to 1.04 (axial) and 1.01 (radial) of the exact ones, from
+# 1.41 and 1.34, but the second column's radial rate to 1.09 from 1.00 (benchmarks/results/issue10_volume/
+# axis_factor_moments.txt).  G is fitted once per kernel by a polynomial of degree AXIS_POLY_DEGREE (|s - s_fit| < 3e-6).
+AXIS_POLY_DEGREE = 10
+
+
+@lru_cache(maxsize=None)
+def axis_factor_polynomial(f_np, support, sigma2):
+    """Coefficients c_0..c_n (ascending) of 2 sigma_2 G(q) on [0, support] for the kernel shape f_np (numpy)."""
+    n = 1601
+    x = np.linspace(0.0, support, n)
+    y = np.linspace(-support, support, 2 * n - 1)
+    p = np.trapezoid(f_np(np.hypot(x[:, None], y[None, :])), y, axis=1)     # int W dy (kernel units / sigma_2)
+    # G(q) = int_q^s (x - q) p(x) dx = A(q) - q B(q) with A = int_q^s x p, B = int_q^s p (cumulative trapezoid)
+    def tail(v):
+        seg = 0.5 * (v[1:] + v[:-1]) * np.diff(x)
+        return np.r_[np.cumsum(seg[::-1])[::-1], 0.0]
+    g = 2.0 * sigma2 * (tail(x * p) - x * tail(p))
+    return tuple(float(c) for c in np.polynomial.polynomial.polyfit(x, g, AXIS_POLY_DEGREE))
+
+
+# s = 1 / f(r / h) = q / (q + 2 sigma_2 G(q)); 1 beyond the support, 0 on the axis.
+@wp.func
+def axis_factor(r: Any, inv_h: Any, q_support: Any, poly: Any):
+    q = r * inv_h
+    one = type(r)(1.0)
+    if q >= q_support:
+        return one
+    g = type(r)(0.0)
+    for k in range(wp.static(AXIS_POLY_DEGREE + 1)):
+        g = g * q + poly[wp.static(AXIS_POLY_DEGREE) - k]
+    g = wp.max(g, type(r)(0.0))
+    if q + g <= type(r)(0.0):
+        return type(r)(0.0)
+    return q / (q + g)
+
+
+# The hoop coefficient's pair term with the axis factor: mu_j (s_i (w_j - w_i) + w_i (s_j - s_i)) grad W
+# (grad_r_pair for s = 1), the column balance of the scaled pair sums (above).
+@wp.func
+def grad_r_pair_scaled(mu_j: Any, w_j: Any, w_i: Any, s_j: Any, s_i: Any, gw: Any):
+    return (mu_j * (s_i * (w_j - w_i) + w_i * (s_j - s_i))) * gw
 
 
 # ---- the axisymmetric reduction of the 3D artificial viscosity (opt-in Physics.viscosity_rz = "3d") --------------

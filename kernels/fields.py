@@ -21,6 +21,8 @@ from typing import Any, Callable
 import numpy as np
 import warp as wp
 
+from .axisym import AXIS_POLY_DEGREE
+
 REALS = {"fp32": wp.float32, "fp64": wp.float64}
 VEC3 = {"fp32": wp.vec3f, "fp64": wp.vec3d}
 MAT33 = {"fp32": wp.mat33f, "fp64": wp.mat33d}
@@ -203,10 +205,17 @@ def mirror_vectors(precision):
 
 
 @lru_cache(maxsize=None)
+def axis_poly_vector(precision):
+    """Warp vector type of the axis factor's polynomial coefficients (kernels/axisym.py)."""
+    return wp.types.vector(AXIS_POLY_DEGREE + 1, REALS[precision])
+
+
+@lru_cache(maxsize=None)
 def struct_types(precision):
     """Warp structs for one precision: the state, its rates, per-particle work arrays, constants."""
     real, vec3, sym6 = REALS[precision], VEC3[precision], SYM6[precision]
     veci_m, vecr_m = mirror_vectors(precision)
+    vecr_a = axis_poly_vector(precision)
 
     @wp.struct
     class Fields:          # the state: explicit vectors/tensors and the real rows of `FIELDS`
@@ -259,5 +268,7 @@ def struct_types(precision):
         wall_mask: int                 # bit p set: mirror p is a rigid wall (contact, no tension)
         launch_level: real             # height of the launch surface (vertical axis: y in 2D, z in 3D)
         launch_axis: vec3              # a point on the impact axis (its horizontal components are used)
+        axis_poly: vecr_a              # axis factor: 2 sigma_2 G(q) (kernels/axisym.py; unused unless Spec.axis_factor)
+        q_support: real                # kernel support / h
 
     return Fields, Rates, Work, Consts

@@ -70,6 +70,9 @@ class Spec:
     visc_rz3d: bool = False            # axisymmetric: the (r, z) reduction of the 3D viscosity (kernels/axisym.py)
     pair_energy: str = "symmetric"     # pressure work split: "symmetric" (thesis eq. 4-[14]) | "own" (kernels/terms.py)
     #                                    | "consistent" (own; in (r, z) with its continuity gradient: kernels/axisym.py)
+    axis_factor: bool = False          # pair_energy = "consistent" in (r, z): weighted sums / f(r/h) (axisym.py)
+    volume_weights: bool = False       # pair_energy = "consistent" in (r, z): the continuity pair sum over neighbours'
+    #                                    volumes and its conjugate force (Physics.pair_weights = "volume")
     corrected: bool = False            # corrected kernel gradient B_i grad W in L and the stress force (kernels/correction.py)
     hoop_moment: float = 1.0           # axisymmetric exact hoop terms x this (Physics.hoop_terms = "lattice": the
     #                                    lattice gradient moment M, warpsph/initial.py lattice_gradient_moment)
@@ -177,6 +180,12 @@ def build_passes(spec: Spec):
     rz_consistent = own_energy and spec.pair_energy == "consistent" and axisym and not summation
     if rz_consistent and not consistent:
         raise ValueError("pair_energy = 'consistent' in (r, z) takes the consistent hoop terms (warpsph/solver.py)")
+    axis_s = spec.axis_factor and rz_consistent       # Physics.axis_factor = "kernel" (kernels/axisym.py)
+    if spec.axis_factor and not rz_consistent:
+        raise ValueError("the axis factor scales the conjugate (r, z) form's sums (pair_energy = 'consistent')")
+    vol_w = spec.volume_weights and rz_consistent     # Physics.pair_weights = "volume"
+    if spec.volume_weights and not rz_consistent:
+        raise ValueError("volume weights are a variant of the conjugate (r, z) form (pair_energy = 'consistent')")
     visc_pair = ax.viscosity_rz3d_pair if visc3d else T.monaghan_viscosity
     if spec.hoop_moment != 1.0:
         # Physics.hoop_terms = "lattice": the exact hoop rate, force and work x M, as the pair sums see a uniform P's
@@ -193,6 +202,30 @@ def build_passes(spec: Spec):
         if wp.static(rz_consistent):
             return weight(xj)
         return weight(image_point(xj, mask, C))
+
+    # The axis factor s = 1 / f(r / h) of a particle (or image) of ring radius r (kernels/axisym.py), 1 without it.
+    @wp.func
+    def ring_factor(r: real, C: Consts):
+        if wp.static(axis_s):
+            return ax.axis_factor(r, C.inv_h, C.q_support, C.axis_poly)
+        return real(1.0)
+
+    # The pair weight of the conjugate form's continuity sum relative to the mass weight mu_j: rho_i / rho_j with
+    # Physics.pair_weights = "volume" (d rho_i / dt = rho_i sum_j V_j ..., V_j = mu_j / rho_j: Colagrossi & Landrini
+    # 2003, J. Comput. Phys. 191, 448, with the ring weights), 1 with the mass weights.  Pass 2's force is its
+    # transpose: i's own stress x this, j's / this, i.e. (sigma_i w_j / w_i + sigma_j) / (rho_i rho_j) per mu_j.
+    @wp.func
+    def pair_volume(rhoi: real, rhoj: real):
+        if wp.static(vol_w):
+            return rhoi / rhoj
+        return real(1.0)
+
+    # One pair's term of rho_i x the hoop coefficient k (kernels/axisym.py), with the axis factors si, sj.
+    @wp.func
+    def hoop_pair(mu_j: real, wj: real, wi: real, sj: real, si: real, gw: vec3):
+        if wp.static(axis_s):
+            return ax.grad_r_pair_scaled(mu_j, wj, wi, sj, si, gw)
+        return ax.grad_r_pair(mu_j, wj, wi, gw)
 
     # grad r of the hoop terms (consistent geometry): the SPH estimate k, the exact e_r within h of the axis
     # (kernels/axisym.py hoop_grad_r), except in the conjugate form, whose even images keep k up to the axis
@@ -271,6 +304,8 @@ def build_passes(spec: Spec):
         Si = sym_mat(F.S[i])
         Pi = Wk.P[i]
         wi = weight(xi)
+        si = ring_factor(wi, C)
+        rho_own = F.r[RHO, i]
         rho_sum = zero
         Lsum = mat33()
         Lreal = mat33()       # axisymmetric: the gradient of the work term (weighted for real pairs)
@@ -302,8 +337,10 @@ def build_passes(spec: Spec):
                                 gw = T.kernel_gradient(rij, r, dwf(q), C.dwnorm)
                                 if wp.static(summation and not density_pass):
                                     rho_sum += T.density_term(mu_j, wf(q), C.wnorm)
+                                vol = pair_volume(rho_own, F.r[RHO, j])
                                 if wp.static(consistent):
-                                    kvec += ax.grad_r_pair(mu_j, image_weight(xj, mask, C), wi, gw)
+                                    wj = image_weight(xj, mask, C)
+                                    kvec += vol * hoop_pair(mu_j, wj, wi, ring_factor(wj, C), si, gw)
                                 # unweighted in every geometry but pair_energy = "consistent" in (r, z) (the
                                 # continuity equation, the limiter, the stress rate within h of the axis: Lreal
                                 # below is that form's); weighted with the axis images' signed weights too
@@ -317,7 +354,8 @@ def build_passes(spec: Spec):
                                         # (w_j / w_i)-weighted: makes S:L/rho the exact work of the
                                         # radius-weighted stress force of pass 2 (real and wall pairs; every image
                                         # in the conjugate form)
-                                        Lreal += (mu_j * image_weight(xj, mask, C) / wi) * wp.outer(vj - vi, gw)
+                                        wr = si * vol * mu_j * image_weight(xj, mask, C) / wi
+                                        Lreal += wr * wp.outer(vj - vi, gw)
                                     else:
                                         Lreal += mu_j * wp.outer(vj - vi, gw)
         rho = F.r[RHO, i]
@@ -420,13 +458,14 @@ def build_passes(spec: Spec):
         ci = Wk.cs[i]
         Si = sym_mat(F.S[i])
         wi = weight(xi)
+        si = ring_factor(wi, C)
         Ai = (Si - wp.diag(vec3(Pi, Pi, Pi))) / (rhoi * rhoi)   # sigma_i / rho_i^2
         Phoop = Pi            # the pressure and S_thth of the hoop force
         Shoop = Si[2, 2]
         if wp.static(spec.fracture):
             # the stress damaged material carries (kernels/fracture.py); contact tests keep the stored stress
-            si = F.r[DMG, i]
-            Pei, Ai, Sei = damaged_stress_over_rho2(Pi, Si, rhoi, si, matp, mat[i])
+            di = F.r[DMG, i]
+            Pei, Ai, Sei = damaged_stress_over_rho2(Pi, Si, rhoi, di, matp, mat[i])
             Phoop = Pei
             Shoop = Sei[2, 2]
         Ri = mat33()
@@ -463,20 +502,26 @@ def build_passes(spec: Spec):
                             gw = T.kernel_gradient(rij, r, dwf(q), C.dwnorm)
                             mu_j = m[j] / weight(xj)
                             wj = image_weight(xj, mask, C)     # as in pass 1
-                            if wp.static(consistent):
-                                kvec += ax.grad_r_pair(mu_j, wj, wi, gw)
                             rhoj = F.r[RHO, j]
+                            vol = pair_volume(rhoi, rhoj)
+                            if wp.static(consistent):
+                                kvec += vol * hoop_pair(mu_j, wj, wi, ring_factor(wj, C), si, gw)
                             Aj = (Sj - wp.diag(vec3(Pj, Pj, Pj))) / (rhoj * rhoj)
-                            ratio = wj / wi
+                            # the transpose of pass 1's scaled sums: i's own terms x s_i vol, j's x s_j / vol (1 without
+                            # the axis factor and the volume weights)
+                            ratio = si * vol * wj / wi
+                            fj = ring_factor(wj, C) / vol
+                            if wp.static(axis_s or vol_w):
+                                Aj = fj * Aj
                             Tp = T.stress_pair_tensor(ratio, Ai, Aj)
-                            Q = T.pressure_pair_coefficient(ratio, Pi, rhoi, Pj, rhoj)
+                            Q = T.pressure_pair_coefficient(ratio, Pi, rhoi, fj * Pj, rhoj)
                             Pown = Pi
                             if wp.static(spec.fracture):
-                                sj = F.r[DMG, j]
-                                if sj > zero or si > zero:       # intact pairs keep the stored stresses
-                                    Pej, Aj, Sej = damaged_stress_over_rho2(Pj, Sj, rhoj, sj, matp, mat[j])
-                                    Tp = T.stress_pair_tensor(ratio, Ai, Aj)
-                                    Q = T.pressure_pair_coefficient(ratio, Pei, rhoi, Pej, rhoj)
+                                dj = F.r[DMG, j]
+                                if dj > zero or di > zero:       # intact pairs keep the stored stresses
+                                    Pej, Aj, Sej = damaged_stress_over_rho2(Pj, Sj, rhoj, dj, matp, mat[j])
+                                    Tp = T.stress_pair_tensor(ratio, Ai, fj * Aj)
+                                    Q = T.pressure_pair_coefficient(ratio, Pei, rhoi, fj * Pej, rhoj)
                                     Pown = Pei
                             if wp.static(corrected):
                                 Tp = cg.corrected_stress_pair(ratio, Ai, Bi, Aj,
@@ -499,7 +544,7 @@ def build_passes(spec: Spec):
                             if wp.static(spec.artificial_stress):
                                 # counted with the pressure in the energy equation: its work is conserved pair-wise
                                 Qt = T.artificial_stress_pair(wf(q), C.wnorm, C.as_winv, C.as_n, ratio, Ri,
-                                                              image_tensor(sym_mat(Wk.R[j]), mask, C))
+                                                              fj * image_tensor(sym_mat(Wk.R[j]), mask, C))
                                 Tp += Qt
                             fpair = Tp * gw
                             fq = Q * gw + Qt * gw                  # non-deviatoric part of fpair

@@ -366,17 +366,25 @@ def test_consistent_continuity_is_the_density_rate_of_garcia_senz():
     assert err["own"] > 1e-3
 
 
-def test_consistent_form_balances_a_uniform_pressure_up_to_the_axis():
+# The conjugate form and its opt-in variants (docs/axisymmetric.md 18, 19) together: each must keep its algebraic
+# properties (the two variants scale different factors of the same pair terms, so both paths run in one scene).
+CONJUGATE_VARIANTS = {"mass": {}, "volume_axis_factor": dict(pair_weights="volume", axis_factor="kernel")}
+
+
+@pytest.mark.parametrize("variant", list(CONJUGATE_VARIANTS))
+def test_consistent_form_balances_a_uniform_pressure_up_to_the_axis(variant):
     """With pair_energy = "consistent" the own-pressure term of the axis images carries their ring radius, and the
     hoop force the grad r of those images: for a uniform pressure the radial pair sum plus hoop force is then
     algebraically zero at every interior particle, the axis column included (to round-off, bound 1e-9 of
-    P/(rho h) as in the test above; the default's near-axis bound there is 0.05, measured 0.016)."""
+    P/(rho h) as in the test above; the default's near-axis bound there is 0.05, measured 0.016).  Also with the
+    volume weights and the axis factor, whose hoop coefficient carries the column balance of the scaled sums."""
     s = 0.99
 
     def init(arr, scene):
         arr["x"][:, :2] *= s
         arr["rho"][:] = 1000.0 / s ** 3
-    ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent")
+    ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent",
+                    **CONJUGATE_VARIANTS[variant])
     sim, x, o = lattice("axisymmetric", init, mat=INVISCID_FLUID, physics=ph)
     inner = (x[:, 0] < s * R - 2.5 * sim.h) & (x[:, 1] < s * H - 2.5 * sim.h)
     near = inner & (x[:, 0] < 0.5 * sim.support)
@@ -387,14 +395,16 @@ def test_consistent_form_balances_a_uniform_pressure_up_to_the_axis():
     assert np.max(np.abs(o["a"][inner])) < 1e-9 * scale
 
 
+@pytest.mark.parametrize("variant", list(CONJUGATE_VARIANTS))
 @pytest.mark.parametrize("setup", ["fluid", "elastic_viscous_artificial_stress", "radial_wall"])
-def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis(setup):
+def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis(setup, variant):
     """The force of pair_energy = "consistent" is the conjugate of its continuity equation, images included:
     sum_i m_i (v_i . a_i + du_i/dt) = 0 to round-off (1e-12 of sum |m v . a|) for random velocities and a perturbed
     density, and (fluid, no viscosity) du_i/dt = (P_i / rho_i^2) d rho_i/dt at every particle (1e-12 of max |du/dt|).
     Also with strength, viscosity and artificial stress, and with a rigid radial wall at r = R (its images carry
     j's ring radius; with their geometric radius 2 R - r_j the balance was off by 3e-4).  The default misses it near
-    the axis (its axis images' pairs are not antisymmetric; 4e-3 of the scale near the axis)."""
+    the axis (its axis images' pairs are not antisymmetric; 4e-3 of the scale near the axis).  Also with the volume
+    weights and the axis factor (docs/axisymmetric.md 19)."""
     rng = np.random.default_rng(3)
 
     def init(arr, scene):
@@ -402,7 +412,8 @@ def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis(setup):
         arr["x"][:, :2] += 0.05 * DX * rng.uniform(-1.0, 1.0, (n, 2))
         arr["v"][:, :2] = rng.standard_normal((n, 2))
         arr["rho"][:] *= 1 + 1e-3 * rng.standard_normal(n)
-    kw = dict(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent")
+    kw = dict(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent",
+              **CONJUGATE_VARIANTS[variant])
     mat = INVISCID_FLUID
     if setup == "elastic_viscous_artificial_stress":
         kw.update(av_alpha=1.0, av_beta=2.0, artificial_stress=True)
@@ -424,6 +435,91 @@ def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis(setup):
     if setup == "fluid":
         adiabatic = snap["P"] / snap["rho"] ** 2 * drho
         assert np.abs(du - adiabatic).max() < 1e-12 * np.abs(du).max()
+
+
+def test_volume_weights_balance_a_uniform_pressure_across_a_density_interface():
+    """With pair_weights = "volume" (docs/axisymmetric.md 19) the pair sums weigh neighbours by their volume
+    V_j = mu_j / rho_j, equal on both sides of a 10:1 density interface of one lattice: a uniform pressure then balances
+    at every interior particle, the interface rows included, to round-off (bound 1e-9 of P / (rho_light h), as in the
+    test above).  The mass weights leave the interface out of balance (their sums weigh the heavy side 10x: measured
+    here > 1e-2)."""
+    s = 0.99
+    heavy = ws.Material("heavy", 1000.0, ws.LinearEOS(K=1e9))
+    light = ws.Material("light", 100.0, ws.LinearEOS(K=1e9))
+    acc = {}
+    for weights in ("mass", "volume"):
+        sc = ws.Scene(geometry="axisymmetric", dx=DX, physics=ws.Physics(
+            density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent", pair_weights=weights))
+        sc.add_body(ws.Rectangle(0.0, R, 0.0, 0.5 * H), heavy)
+        sc.add_body(ws.Rectangle(0.0, R, 0.5 * H, H), light)
+        sc.add_boundary(ws.Mirror("y", 0.0))
+
+        def init(arr, scene):
+            arr["x"][:, :2] *= s
+            arr["rho"][:] *= 1.0 / s ** 3
+        sc.initializers.append(init)
+        sim = Simulation(sc, "cpu")
+        sim.initialise()
+        x, a = sim.snapshot()["x"], sim.state.rate("v").numpy()
+        inner = (x[:, 0] < s * R - 2.5 * sim.h) & (x[:, 1] < s * H - 2.5 * sim.h)
+        interface = inner & (np.abs(x[:, 1] - 0.5 * s * H) < sim.support)
+        assert interface.sum() > 20
+        scale = 1e9 * (1 / s ** 3 - 1) / (100.0 * sim.h)
+        acc[weights] = (np.abs(a[inner]).max() / scale, np.abs(a[interface]).max() / scale)
+    print("max |a| / (P / (rho_light h)), interior and interface rows:", acc)
+    assert acc["volume"][0] < 1e-9
+    assert acc["mass"][1] > 1e-2
+
+
+def test_axis_factor_is_the_continuum_overcount_of_the_ring_weighted_density():
+    """The axis factor s = 1 / f(r / h) (kernels/axisym.py): f = (1 / r) int int |r'| W(r - r', z') dr' dz' (a uniform
+    density's ring-weighted sum with the axis images, Garcia-Senz et al. 2009 eq. 8, in the continuum), here by direct
+    2D quadrature of the cubic spline, against the code's 1 + 2 G(q) / q fit: within 1e-4 (quadrature error ~1e-6,
+    the fit's 3e-6); f = 1 beyond the support.  On the ideal lattice the same sum at the axis column (r = dx / 2)
+    is 1.44 (the continuum 1.36): the axis factor corrects the overcount up to that lattice error, so the axis column's
+    axial density rate of v_z = -z, relative to the bulk's, comes within |1.44 / 1.36 - 1| of 1 with it (without: the
+    full 1.44)."""
+    from warpsph.kernels.axisym import axis_factor_polynomial
+    from warpsph.kernels.smoothing import KERNELS
+    k = KERNELS["cubic"]
+    poly = axis_factor_polynomial(k.f_np, k.support, k.sigma2)
+    n = 801
+    y = np.linspace(-2.0, 2.0, n)
+    for q in (0.1, 0.4167, 0.8, 1.5, 1.95, 2.5):
+        xs = np.linspace(q - 2.0, q + 2.0, n)       # r' over the support around r = q (kernel units)
+        w = k.sigma2 * k.f_np(np.hypot(q - xs[:, None], y[None, :]))
+        f_direct = np.trapezoid(np.trapezoid(np.abs(xs)[:, None] * w, y, axis=1), xs) / q
+        g = max(np.polyval(poly[::-1], q), 0.0) if q < k.support else 0.0
+        f_code = 1.0 + g / q
+        print(q, f_direct, f_code)
+        assert abs(f_code - f_direct) < 1e-4
+    # the axis column's axial rate against the bulk's, on the lattice (linear field v_z = -z)
+    a = 1e3
+
+    def init(arr, scene):
+        arr["v"][:, 1] = -a * arr["x"][:, 1]
+    ratio, lattice_f = {}, None
+    for factor in ("none", "kernel"):
+        ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent",
+                        axis_factor=factor)
+        sim, x, o = lattice("axisymmetric", init, mat=INVISCID_FLUID, physics=ph)
+        rho = sim.snapshot()["rho"]
+        mid = (x[:, 1] > 0.3 * H) & (x[:, 1] < 0.7 * H)
+        axis, bulk = mid & (x[:, 0] < 0.5 * DX + 1e-9), mid & (np.abs(x[:, 0] - 0.5 * R) < 0.5 * DX)
+        ratio[factor] = (o["drho"][axis] / rho[axis]).mean() / (o["drho"][bulk] / rho[bulk]).mean()
+        if lattice_f is None:
+            m, h = o["m"], sim.h
+            xi = x[axis][0]
+            tot = 0.0
+            for Xj, _ in _images(x):
+                d = xi[None, :2] - Xj
+                w, _ = _cubic(np.hypot(d[:, 0], d[:, 1]) / h, h)
+                tot += (w * m).sum()
+            lattice_f = tot / xi[0] / 1000.0
+    f_cont = 1.0 + max(np.polyval(poly[::-1], 0.5 / 1.2), 0.0) / (0.5 / 1.2)
+    print("axial rate, axis column / bulk:", ratio, "lattice f", lattice_f, "continuum f", f_cont)
+    assert abs(ratio["kernel"] - 1.0) < abs(lattice_f / f_cont - 1.0)
+    assert abs(ratio["none"] - 1.0) > abs(lattice_f / f_cont - 1.0)      # the same bound fails without it
 
 
 def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
@@ -451,11 +547,12 @@ def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
 @pytest.mark.parametrize("geometry,physics_kw", [
     ("plane", {}),
     ("axisymmetric", dict(pair_energy="consistent")),
+    ("axisymmetric", dict(pair_energy="consistent", pair_weights="volume", axis_factor="kernel")),
     pytest.param("axisymmetric", {}, marks=pytest.mark.xfail(
         strict=True, reason="the default's continuity equation is not the conjugate of its force: K_max / K0 = 52 "
                             "here; the growth does not depend on the time step (27-33x at 2 ms for cfl 0.05-0.2), "
                             "docs/axisymmetric.md 18")),
-], ids=["plane", "rz_consistent", "rz_default"])
+], ids=["plane", "rz_consistent", "rz_consistent_volume_axis_factor", "rz_default"])
 def test_resting_fluid_without_viscosity_stays_at_rest(geometry, physics_kw):
     growth, energy_error = _resting_fluid_growth(physics_kw, geometry)
     print(geometry, physics_kw, "K_max / K0", growth, "energy error / K0", energy_error)
@@ -733,6 +830,34 @@ def test_consistent_pair_energy_bar_keeps_u_nonnegative(tmp_path, res):
     print(res, "u_min", u.min(), "D1/D0", r.summary["metrics"]["footprint_ratio"],
           "L1/L0", r.summary["metrics"]["length_ratio"], "energy error", r.summary["energy_error"])
     assert u.min() > -1e-9 * np.abs(u).max()
+
+
+VOLUME_DENSITY_GAPS = {"density_10to1_1000": "u_min -0.089 e0 (bound -0.03 e0) at t = 2 s in an ice-like particle 12 dx "
+                                             "from the axis, expanded to 0.39 rho0 at its -1 MPa pressure floor, no "
+                                             "plastic strain (not traced further; the default: -0.068 e0 when its "
+                                             "sound-speed guard stops it at 0.64 s)"}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", ["density_10to1_1000", "density_1to10_1000", "density_10to1_5000",
+                                 "density_1to10_5000"])
+def test_volume_weights_carry_the_density_ratio_contacts_to_the_end(key, tmp_path, monkeypatch):
+    """The stability catalogue's density-ratio contacts (iron and an ice-like solid, 10:1, at 1 and 5 km/s) with the
+    conjugate form and volume weights (docs/axisymmetric.md 19): each runs to its end time (the default stops on a
+    guard in all four; the conjugate form with mass weights on the density guard at 1 km/s, a light particle's
+    continuity density falling to 0) within the catalogue's contract: output whole, energy error <= 3 %, axial
+    momentum <= 2 %, u >= -3 % e0 (tests/stability_scenarios.py)."""
+    import stability_scenarios as st
+    monkeypatch.setattr(st, "PHYSICS", dict(pair_energy="consistent", pair_weights="volume"))
+    sc = next(s for s in st.SCENARIOS if s.key == key)
+    o = st.run_scenario(sc, str(tmp_path / key))
+    print(key, o.status, o.energy_error, o.momentum_error, o.metrics.get("u_min"), o.checks)
+    assert o.status == "ran", o.message
+    failed = {k: txt for k, (ok, txt) in o.checks.items() if not ok and k != "outcome as expected"}
+    if key in VOLUME_DENSITY_GAPS and set(failed) == {st.U_CHECK}:
+        pytest.xfail(VOLUME_DENSITY_GAPS[key])
+    assert not failed
+    assert key not in VOLUME_DENSITY_GAPS, "the known gap no longer shows: update VOLUME_DENSITY_GAPS"
 
 
 # ---- the artificial viscosity in (r, z) against 3D (docs/axisymmetric.md section 8) ----------------------------------

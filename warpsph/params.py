@@ -132,6 +132,19 @@ SOLVER_PARAMS = [
                "kept to round-off, a uniform pressure balances up to the axis and a resting fluid without "
                "viscosity stays at rest, which the default does not; experimental: docs/axisymmetric.md section 18; "
                "not with hoop_terms=lattice)"),
+    Param("axis_factor", "none", kind="choice", choices=("none", "kernel"),
+          help="with pair_energy=consistent in (r, z): the ring-weighted pair sums of particles within the kernel "
+               "support of the axis as they are (none, default) or divided by the kernel's continuum overcount f(r/h) "
+               "of a uniform density there (kernel: 1.36 at r = dx/2 for the cubic spline; the axis column's rates of "
+               "axial and radial linear flow then come out 1.04 / 1.01 of the exact ones instead of 1.41 / 1.34, the "
+               "second column's radial one 1.09 instead of 1.00; (r, z) only; experimental: docs/axisymmetric.md "
+               "section 19)"),
+    Param("pair_weights", "mass", kind="choice", choices=("mass", "volume"),
+          help="with pair_energy=consistent in (r, z): the continuity equation's pair sum weighted by the neighbours' "
+               "masses (mass, default) or volumes (volume: d rho_i/dt = rho_i sum_j V_j ..., Colagrossi & Landrini "
+               "2003, so a light particle among heavy ones keeps a positive density), each with its conjugate force "
+               "(volume: (sigma_i + sigma_j) / (rho_i rho_j)); (r, z) only; experimental: docs/axisymmetric.md "
+               "section 19"),
     Param("gradient", "standard", kind="choice", choices=("standard", "corrected"),
           help="velocity gradient and stress force: standard SPH (default) or the corrected (normalised) "
                "kernel gradient with its energy-consistent force (issue 10, experimental: docs/axisymmetric.md)"),

@@ -237,6 +237,10 @@ class Physics:
     #                                   (each particle's own P_i, Price 2012; kernels/terms.py) | consistent (own;
     #                                   in (r, z) the work-conjugate form with its own hoop terms: kernels/axisym.py,
     #                                   opt-in, docs/axisymmetric.md section 18)
+    axis_factor: str = "none"         # with pair_energy = consistent in (r, z): none | kernel (the weighted pair sums
+    #                                   within the support of the axis / the kernel's overcount f(r/h): kernels/axisym.py)
+    pair_weights: str = "mass"        # with pair_energy = consistent in (r, z): mass | volume (the continuity pair sum
+    #                                   over the neighbours' volumes, Colagrossi & Landrini 2003, and its conjugate force)
     gradient: str = "standard"        # standard | corrected: the normalised kernel gradient B_i grad W
     #                                   (Randles & Libersky 1996) in L and the stress force (docs/axisymmetric.md §7)
     fields: tuple = ()                # optional declared per-particle fields to carry (kernels/fields.py),
@@ -274,6 +278,12 @@ class Physics:
         if self.pair_energy == "consistent" and self.hoop_terms == "lattice":
             raise InputError("physics options pair_energy = 'consistent' and hoop_terms = 'lattice' exclude each other "
                              "(in (r, z) the consistent form normalises its own hoop terms)")
+        need(self.axis_factor in ("none", "kernel"), "axis_factor", "none, kernel")
+        need(self.axis_factor == "none" or self.pair_energy == "consistent", "axis_factor",
+             "none unless pair_energy = consistent (it scales that form's weighted pair sums)")
+        need(self.pair_weights in ("mass", "volume"), "pair_weights", "mass, volume")
+        need(self.pair_weights == "mass" or self.pair_energy == "consistent", "pair_weights",
+             "mass unless pair_energy = consistent (volume weights are a variant of that form)")
         need(self.gradient == "standard" or self.pair_energy == "symmetric", "pair_energy",
              "symmetric with gradient = corrected (the corrected gradient books the pressure work locally)")
         need(self.gradient == "standard" or self.hoop_terms != "consistent", "gradient",

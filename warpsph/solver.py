@@ -21,7 +21,8 @@ import warp as wp
 
 from .errors import GuardTrip, InputError
 from .kernels import geometry as geo
-from .kernels.fields import BY_NAME, MAX_MIRRORS, REALS, VEC3, mirror_vectors, struct_types
+from .kernels.axisym import AXIS_POLY_DEGREE, axis_factor_polynomial
+from .kernels.fields import BY_NAME, MAX_MIRRORS, REALS, VEC3, axis_poly_vector, mirror_vectors, struct_types
 from .kernels.integrators import build_integrators, choose_dt
 from .kernels import reorder as ro
 from .kernels.passes import (FLAG_CFL, FLAG_DENSITY, FLAG_DOMAIN, FLAG_DT_FLOOR, FLAG_NONFINITE, FLAG_SKIN,
@@ -131,6 +132,8 @@ def scene_spec(scene):
                 n_mirrors=len(scene.mirrors()), corrected=ph.gradient == "corrected",
                 visc_rz3d=geo.is_axisymmetric(geometry) and ph.viscosity_rz == "3d",
                 pair_energy=ph.pair_energy,
+                axis_factor=ph.axis_factor == "kernel" and geo.is_axisymmetric(geometry),
+                volume_weights=ph.pair_weights == "volume" and geo.is_axisymmetric(geometry),
                 hoop_moment=_hoop_moment(ph, geometry),
                 hydrostatic_images=ph.image_pressure == "hydrostatic",
                 av_limiter=ph.av_limiter == "van_leer" and (ph.av_alpha > 0 or ph.av_beta > 0),
@@ -259,6 +262,9 @@ class Simulation:
         c.launch_level = real(ph.launch_level - float(self.origin[up]))
         axis = [float(a) - float(o) for a, o in zip(tuple(ph.launch_axis) + (0.0,) * 3, self.origin)]
         c.launch_axis = vec3(*axis)
+        poly = axis_factor_polynomial(kern.f_np, kern.support, kern.sigma2) if ph.axis_factor == "kernel" else ()
+        c.axis_poly = axis_poly_vector(ph.precision)(*(poly or (0.0,) * (AXIS_POLY_DEGREE + 1)))
+        c.q_support = real(kern.support)
         return c
 
     def _domain(self):
