@@ -134,7 +134,8 @@ def axis_factor_polynomial(f_np, support, sigma2):
     n = 1601
     x = np.linspace(0.0, support, n)
     y = np.linspace(-support, support, 2 * n - 1)
-    p = np.trapezoid(f_np(np.hypot(x[:, None], y[None, :])), y, axis=1)     # int W dy (kernel units / sigma_2)
+    trapz = getattr(np, "trapezoid", None) or np.trapz                       # numpy >= 2 / 1.x
+    p = trapz(f_np(np.hypot(x[:, None], y[None, :])), y, axis=1)             # int W dy (kernel units / sigma_2)
     # G(q) = int_q^s (x - q) p(x) dx = A(q) - q B(q) with A = int_q^s x p, B = int_q^s p (cumulative trapezoid)
     def tail(v):
         seg = 0.5 * (v[1:] + v[:-1]) * np.diff(x)

@@ -514,6 +514,8 @@ def build_passes(spec: Spec):
                             if wp.static(axis_s or vol_w):
                                 Aj = fj * Aj
                             Tp = T.stress_pair_tensor(ratio, Ai, Aj)
+                            # (Q enters only the symmetric split's energy; the conjugate form books each particle's
+                            # own pressure work instead, so fj here only keeps Q the force's pressure coefficient)
                             Q = T.pressure_pair_coefficient(ratio, Pi, rhoi, fj * Pj, rhoj)
                             Pown = Pi
                             if wp.static(spec.fracture):

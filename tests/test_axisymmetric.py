@@ -396,7 +396,8 @@ def test_consistent_form_balances_a_uniform_pressure_up_to_the_axis(variant):
 
 
 @pytest.mark.parametrize("variant", list(CONJUGATE_VARIANTS))
-@pytest.mark.parametrize("setup", ["fluid", "elastic_viscous_artificial_stress", "radial_wall"])
+@pytest.mark.parametrize("setup", ["fluid", "elastic_viscous_artificial_stress", "radial_wall",
+                                   "fracture_density_contrast"])
 def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis(setup, variant):
     """The force of pair_energy = "consistent" is the conjugate of its continuity equation, images included:
     sum_i m_i (v_i . a_i + du_i/dt) = 0 to round-off (1e-12 of sum |m v . a|) for random velocities and a perturbed
@@ -404,7 +405,9 @@ def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis(setup, variant
     Also with strength, viscosity and artificial stress, and with a rigid radial wall at r = R (its images carry
     j's ring radius; with their geometric radius 2 R - r_j the balance was off by 3e-4).  The default misses it near
     the axis (its axis images' pairs are not antisymmetric; 4e-3 of the scale near the axis).  Also with the volume
-    weights and the axis factor (docs/axisymmetric.md 19)."""
+    weights and the axis factor (docs/axisymmetric.md 19), and with Grady-Kipp fracture (half the particles damaged,
+    the damaged stress in both passes) across a 10:1 density interface, where the volume weights' factors
+    rho_i / rho_j differ from 1."""
     rng = np.random.default_rng(3)
 
     def init(arr, scene):
@@ -412,6 +415,12 @@ def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis(setup, variant
         arr["x"][:, :2] += 0.05 * DX * rng.uniform(-1.0, 1.0, (n, 2))
         arr["v"][:, :2] = rng.standard_normal((n, 2))
         arr["rho"][:] *= 1 + 1e-3 * rng.standard_normal(n)
+        if setup == "fracture_density_contrast":         # in tension, with a random in-plane deviator
+            arr["rho"][:] *= 1 - 2e-3 * np.abs(rng.standard_normal(n))
+            S = 1e7 * rng.standard_normal((n, 3, 3))
+            S = 0.5 * (S + S.transpose(0, 2, 1))
+            S[:, 0, 2] = S[:, 2, 0] = S[:, 1, 2] = S[:, 2, 1] = 0.0
+            arr["S"][:] = S - np.trace(S, axis1=1, axis2=2)[:, None, None] / 3 * np.eye(3)
     kw = dict(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent",
               **CONJUGATE_VARIANTS[variant])
     mat = INVISCID_FLUID
@@ -419,12 +428,24 @@ def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis(setup, variant
         kw.update(av_alpha=1.0, av_beta=2.0, artificial_stress=True)
         mat = MAT
     sc = ws.Scene(geometry="axisymmetric", dx=DX, physics=ws.Physics(**kw))
-    sc.add_body(ws.Rectangle(0.0, R, 0.0, H), mat)
+    if setup == "fracture_density_contrast":
+        from warpsph.materials import BASALT_WEIBULL
+        flaws = BASALT_WEIBULL["BA94"]
+        sc.add_body(ws.Rectangle(0.0, R, 0.0, 0.5 * H), ws.Material(
+            "heavy", 2700.0, ws.LinearEOS(26.7e9), shear_modulus=22.7e9, strength=ws.Elastic(), fracture=flaws))
+        sc.add_body(ws.Rectangle(0.0, R, 0.5 * H, H), ws.Material(
+            "light", 270.0, ws.LinearEOS(2.67e9), shear_modulus=2.27e9, strength=ws.Elastic(), fracture=flaws))
+    else:
+        sc.add_body(ws.Rectangle(0.0, R, 0.0, H), mat)
     sc.add_boundary(ws.Mirror("y", 0.0))
     if setup == "radial_wall":
         sc.add_boundary(ws.Wall("x", R + 0.5 * DX, side=-1))
     sc.initializers.append(init)
     sim = Simulation(sc, "cpu")
+    if setup == "fracture_density_contrast":
+        dmg = sim.state.field("damage_t")
+        n = dmg.shape[0]
+        dmg.assign(np.where(rng.random(n) < 0.5, rng.random(n), 0.0).astype(dmg.numpy().dtype))
     sim.initialise()
     st, snap = sim.state, sim.snapshot()
     a, du, drho = st.rate("v").numpy(), st.rate("u").numpy(), st.rate("rho").numpy()
@@ -475,20 +496,22 @@ def test_axis_factor_is_the_continuum_overcount_of_the_ring_weighted_density():
     """The axis factor s = 1 / f(r / h) (kernels/axisym.py): f = (1 / r) int int |r'| W(r - r', z') dr' dz' (a uniform
     density's ring-weighted sum with the axis images, Garcia-Senz et al. 2009 eq. 8, in the continuum), here by direct
     2D quadrature of the cubic spline, against the code's 1 + 2 G(q) / q fit: within 1e-4 (quadrature error ~1e-6,
-    the fit's 3e-6); f = 1 beyond the support.  On the ideal lattice the same sum at the axis column (r = dx / 2)
-    is 1.44 (the continuum 1.36): the axis factor corrects the overcount up to that lattice error, so the axis column's
-    axial density rate of v_z = -z, relative to the bulk's, comes within |1.44 / 1.36 - 1| of 1 with it (without: the
-    full 1.44)."""
+    the fit's 3e-6); f = 1 beyond the support.  On the device, the axis column's axial density rate of v_z = -z
+    (relative to the bulk's, where s = 1) must be the rate without the factor times s(r / h) of the host's f, to
+    round-off (1e-9): the polynomial is evaluated and applied to the weighted sum as derived.  That brings the rate
+    closer to the exact 1 (measured 1.045, without 1.427; what is left is the lattice's own departure from the
+    continuum overcount: the lattice sum there is 1.443 against the continuum's 1.365)."""
     from warpsph.kernels.axisym import axis_factor_polynomial
     from warpsph.kernels.smoothing import KERNELS
     k = KERNELS["cubic"]
     poly = axis_factor_polynomial(k.f_np, k.support, k.sigma2)
+    trapz = getattr(np, "trapezoid", None) or np.trapz      # numpy >= 2 / 1.x
     n = 801
     y = np.linspace(-2.0, 2.0, n)
     for q in (0.1, 0.4167, 0.8, 1.5, 1.95, 2.5):
         xs = np.linspace(q - 2.0, q + 2.0, n)       # r' over the support around r = q (kernel units)
         w = k.sigma2 * k.f_np(np.hypot(q - xs[:, None], y[None, :]))
-        f_direct = np.trapezoid(np.trapezoid(np.abs(xs)[:, None] * w, y, axis=1), xs) / q
+        f_direct = trapz(trapz(np.abs(xs)[:, None] * w, y, axis=1), xs) / q
         g = max(np.polyval(poly[::-1], q), 0.0) if q < k.support else 0.0
         f_code = 1.0 + g / q
         print(q, f_direct, f_code)
@@ -498,7 +521,7 @@ def test_axis_factor_is_the_continuum_overcount_of_the_ring_weighted_density():
 
     def init(arr, scene):
         arr["v"][:, 1] = -a * arr["x"][:, 1]
-    ratio, lattice_f = {}, None
+    ratio = {}
     for factor in ("none", "kernel"):
         ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, pair_energy="consistent",
                         axis_factor=factor)
@@ -507,19 +530,11 @@ def test_axis_factor_is_the_continuum_overcount_of_the_ring_weighted_density():
         mid = (x[:, 1] > 0.3 * H) & (x[:, 1] < 0.7 * H)
         axis, bulk = mid & (x[:, 0] < 0.5 * DX + 1e-9), mid & (np.abs(x[:, 0] - 0.5 * R) < 0.5 * DX)
         ratio[factor] = (o["drho"][axis] / rho[axis]).mean() / (o["drho"][bulk] / rho[bulk]).mean()
-        if lattice_f is None:
-            m, h = o["m"], sim.h
-            xi = x[axis][0]
-            tot = 0.0
-            for Xj, _ in _images(x):
-                d = xi[None, :2] - Xj
-                w, _ = _cubic(np.hypot(d[:, 0], d[:, 1]) / h, h)
-                tot += (w * m).sum()
-            lattice_f = tot / xi[0] / 1000.0
-    f_cont = 1.0 + max(np.polyval(poly[::-1], 0.5 / 1.2), 0.0) / (0.5 / 1.2)
-    print("axial rate, axis column / bulk:", ratio, "lattice f", lattice_f, "continuum f", f_cont)
-    assert abs(ratio["kernel"] - 1.0) < abs(lattice_f / f_cont - 1.0)
-    assert abs(ratio["none"] - 1.0) > abs(lattice_f / f_cont - 1.0)      # the same bound fails without it
+    q_axis = 0.5 * DX / sim.h
+    f_axis = 1.0 + max(np.polyval(poly[::-1], q_axis), 0.0) / q_axis
+    print("axial rate, axis column / bulk:", ratio, "continuum f there", f_axis)
+    assert abs(ratio["kernel"] - ratio["none"] / f_axis) < 1e-9
+    assert abs(ratio["kernel"] - 1.0) < abs(ratio["none"] - 1.0)
 
 
 def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
