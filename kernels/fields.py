@@ -269,6 +269,5 @@ def struct_types(precision):
         launch_level: real             # height of the launch surface (vertical axis: y in 2D, z in 3D)
         launch_axis: vec3              # a point on the impact axis (its horizontal components are used)
         axis_poly: vecr_a              # axis factor: 2 sigma_2 G(q) (kernels/axisym.py; unused unless Spec.axis_factor)
-        q_support: real                # kernel support / h
 
     return Fields, Rates, Work, Consts

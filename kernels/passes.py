@@ -180,12 +180,10 @@ def build_passes(spec: Spec):
     rz_consistent = own_energy and spec.pair_energy == "consistent" and axisym and not summation
     if rz_consistent and not consistent:
         raise ValueError("pair_energy = 'consistent' in (r, z) takes the consistent hoop terms (warpsph/solver.py)")
-    axis_s = spec.axis_factor and rz_consistent       # Physics.axis_factor = "kernel" (kernels/axisym.py)
-    if spec.axis_factor and not rz_consistent:
-        raise ValueError("the axis factor scales the conjugate (r, z) form's sums (pair_energy = 'consistent')")
-    vol_w = spec.volume_weights and rz_consistent     # Physics.pair_weights = "volume"
-    if spec.volume_weights and not rz_consistent:
-        raise ValueError("volume weights are a variant of the conjugate (r, z) form (pair_energy = 'consistent')")
+    axis_s, vol_w = spec.axis_factor, spec.volume_weights   # Physics.axis_factor = "kernel", pair_weights = "volume"
+    if (axis_s or vol_w) and not rz_consistent:
+        raise ValueError("the axis factor and the volume weights are variants of the conjugate (r, z) form "
+                         "(pair_energy = 'consistent'; warpsph/solver.py)")
     visc_pair = ax.viscosity_rz3d_pair if visc3d else T.monaghan_viscosity
     if spec.hoop_moment != 1.0:
         # Physics.hoop_terms = "lattice": the exact hoop rate, force and work x M, as the pair sums see a uniform P's
@@ -207,7 +205,7 @@ def build_passes(spec: Spec):
     @wp.func
     def ring_factor(r: real, C: Consts):
         if wp.static(axis_s):
-            return ax.axis_factor(r, C.inv_h, C.q_support, C.axis_poly)
+            return ax.axis_factor(r, C.inv_h, C.support * C.inv_h, C.axis_poly)
         return real(1.0)
 
     # The pair weight of the conjugate form's continuity sum relative to the mass weight mu_j: rho_i / rho_j with
@@ -215,9 +213,9 @@ def build_passes(spec: Spec):
     # 2003, J. Comput. Phys. 191, 448, with the ring weights), 1 with the mass weights.  Pass 2's force is its
     # transpose: i's own stress x this, j's / this, i.e. (sigma_i w_j / w_i + sigma_j) / (rho_i rho_j) per mu_j.
     @wp.func
-    def pair_volume(rhoi: real, rhoj: real):
+    def pair_volume(F: Fields, i: int, j: int):
         if wp.static(vol_w):
-            return rhoi / rhoj
+            return F.r[RHO, i] / F.r[RHO, j]
         return real(1.0)
 
     # One pair's term of rho_i x the hoop coefficient k (kernels/axisym.py), with the axis factors si, sj.
@@ -305,7 +303,6 @@ def build_passes(spec: Spec):
         Pi = Wk.P[i]
         wi = weight(xi)
         si = ring_factor(wi, C)
-        rho_own = F.r[RHO, i]
         rho_sum = zero
         Lsum = mat33()
         Lreal = mat33()       # axisymmetric: the gradient of the work term (weighted for real pairs)
@@ -337,7 +334,7 @@ def build_passes(spec: Spec):
                                 gw = T.kernel_gradient(rij, r, dwf(q), C.dwnorm)
                                 if wp.static(summation and not density_pass):
                                     rho_sum += T.density_term(mu_j, wf(q), C.wnorm)
-                                vol = pair_volume(rho_own, F.r[RHO, j])
+                                vol = pair_volume(F, i, j)
                                 if wp.static(consistent):
                                     wj = image_weight(xj, mask, C)
                                     kvec += vol * hoop_pair(mu_j, wj, wi, ring_factor(wj, C), si, gw)
@@ -503,7 +500,7 @@ def build_passes(spec: Spec):
                             mu_j = m[j] / weight(xj)
                             wj = image_weight(xj, mask, C)     # as in pass 1
                             rhoj = F.r[RHO, j]
-                            vol = pair_volume(rhoi, rhoj)
+                            vol = pair_volume(F, i, j)
                             if wp.static(consistent):
                                 kvec += vol * hoop_pair(mu_j, wj, wi, ring_factor(wj, C), si, gw)
                             Aj = (Sj - wp.diag(vec3(Pj, Pj, Pj))) / (rhoj * rhoj)

@@ -264,7 +264,6 @@ class Simulation:
         c.launch_axis = vec3(*axis)
         poly = axis_factor_polynomial(kern.f_np, kern.support, kern.sigma2) if ph.axis_factor == "kernel" else ()
         c.axis_poly = axis_poly_vector(ph.precision)(*(poly or (0.0,) * (AXIS_POLY_DEGREE + 1)))
-        c.q_support = real(kern.support)
         return c
 
     def _domain(self):
