@@ -56,25 +56,29 @@ def notes(O):
             f"({_st(O, 'speed_5000')}) and 30 km/s ({_st(O, 'speed_30000')}); energy errors "
             f"{_e(O, 'speed_1')}, {_e(O, 'speed_100')}, {_e(O, 'speed_5000')}, {_e(O, 'speed_30000')}.  At 1 m/s "
             f"no plastic strain (eps_p max {_m(O, 'speed_1', 'eps_p_max', '.2g')}); at 30 km/s u exceeds "
-            "Tillotson's complete-vaporisation energy.  The axial momentum error falls with speed (1 m/s: "
-            f"{_e(O, 'speed_1', 'momentum_error')}, 30 km/s: {_e(O, 'speed_30000', 'momentum_error')}): the "
-            "axis-image forces are not pair-antisymmetric and their error accumulates over the wave transits of "
-            "the longer slow runs; at 1 m/s it exceeds the 2 % tolerance (known issue).  Negative internal energy "
-            "near the axis: u_min over the frames "
-            f"{_m(O, 'speed_1', 'u_min_all')} J/kg at 1 m/s ({_m(O, 'speed_1', 'e0')} J/kg = e0), "
-            f"{_m(O, 'speed_100', 'u_min_all')} J/kg at 100 m/s (e0 {_m(O, 'speed_100', 'e0')} J/kg, inside the "
-            "3 % e0 bound).  The kt_impact case itself (gravity, lithostatic target) runs at 30 km/s "
+            "Tillotson's complete-vaporisation energy.  Axial momentum errors (1 m/s: "
+            f"{_e(O, 'speed_1', 'momentum_error')}, 30 km/s: {_e(O, 'speed_30000', 'momentum_error')}; "
+            "tolerance 2 %): with the (r, z) default, the work-conjugate form, the axis images' forces are the "
+            "transpose of the continuity equation's pair terms (docs/axisymmetric.md sections 18-20); with "
+            "pair_energy = symmetric, the default until 2026-12-25, the 1 m/s run ended at 4.2e-2.  u_min over the "
+            f"frames {_m(O, 'speed_1', 'u_min_all')} J/kg at 1 m/s ({_m(O, 'speed_1', 'e0')} J/kg = e0), "
+            f"{_m(O, 'speed_100', 'u_min_all')} J/kg at 100 m/s (e0 {_m(O, 'speed_100', 'e0')} J/kg).  The "
+            "kt_impact case itself (gravity, lithostatic target) runs at 30 km/s "
             f"({_st(O, 'kt_case_3e4')}, u_min {_m(O, 'kt_case_3e4', 'u_min_all')} J/kg)."),
         "density ratio": (
             "Armco iron (Mie-Grueneisen, von Mises) against an ice-like Tillotson material (ratio exactly 10), "
-            f"axisymmetric.  At 1 km/s iron into ice runs to the end ({_st(O, 'density_10to1_1000')}) with an axial momentum error "
-            f"of {_e(O, 'density_10to1_1000', 'momentum_error')} (over the 2 % tolerance, known issue); ice into "
-            f"iron stops on the energy guard ({_st(O, 'density_1to10_1000')}).  At 5 km/s both orderings stop on "
-            f"non-positive density ({_st(O, 'density_10to1_5000')}, {_st(O, 'density_1to10_5000')}): the ice "
-            "vapour at the interface expands until its continuity density crosses zero (the guard keeps the "
-            "first failure, so the quantity named is the cause).  All four reach negative u "
-            f"(u_min/e0: {_ratio(O, 'density_10to1_1000')}, {_ratio(O, 'density_1to10_1000')}, "
-            f"{_ratio(O, 'density_10to1_5000')}, {_ratio(O, 'density_1to10_5000')}; known issues: near the axis, and in iron at 1 km/s also away from it)."),
+            f"axisymmetric.  Outcomes: iron into ice at 1 km/s {_st(O, 'density_10to1_1000')}, ice into iron "
+            f"{_st(O, 'density_1to10_1000')}; at 5 km/s {_st(O, 'density_10to1_5000')} and "
+            f"{_st(O, 'density_1to10_5000')}.  Energy errors {_e(O, 'density_10to1_1000')}, "
+            f"{_e(O, 'density_1to10_1000')}, {_e(O, 'density_10to1_5000')}, {_e(O, 'density_1to10_5000')}; axial "
+            f"momentum errors {_e(O, 'density_10to1_1000', 'momentum_error')}, "
+            f"{_e(O, 'density_1to10_1000', 'momentum_error')}, {_e(O, 'density_10to1_5000', 'momentum_error')}, "
+            f"{_e(O, 'density_1to10_5000', 'momentum_error')}; u_min/e0 {_ratio(O, 'density_10to1_1000')}, "
+            f"{_ratio(O, 'density_1to10_1000')}, {_ratio(O, 'density_10to1_5000')}, "
+            f"{_ratio(O, 'density_1to10_5000')}.  The volume-weighted continuity sum of the (r, z) default "
+            "(Colagrossi & Landrini 2003) keeps a light particle among heavy ones from being driven to zero "
+            "density; with pair_energy = symmetric, the default until 2026-12-25, all four stopped on a guard "
+            "(sound speed, energy, density, density) with u_min/e0 -0.068, -18, -0.18, -13."),
         "fp32 offset": (
             "The solver stores positions relative to the centre of the initial bounding box (the axis stays at "
             "r = 0; warpsph/solver.py), so a scene far from the origin costs fp32 nothing: the bar shifted by "
@@ -107,8 +111,9 @@ def notes(O):
             f"at 40 us).  Y0 = 1e11 Pa: no plastic strain, the bar rebounds at {_m(O, 'yield_1e11', 'vy', '.0f')} "
             "m/s, length kept.  G = 0: a fluid pair of squares (the strength terms compiled out) hands part of "
             f"its momentum on (body 2 at {_m(O, 'fluid_G0', 'v2')} after t = 3; the 1D theory's complete "
-            "transfer needs a lateral confinement that a fluid square lacks).  Both bars reach negative u near the "
-            f"axis or, for Y0 = 0, away from it (u_min/e0 {_ratio(O, 'yield_0')}, {_ratio(O, 'yield_1e11')})."),
+            "transfer needs a lateral confinement that a fluid square lacks).  u_min/e0 of the two bars "
+            f"{_ratio(O, 'yield_0')}, {_ratio(O, 'yield_1e11')} (with pair_energy = symmetric, the (r, z) default "
+            "until 2026-12-25: -2.3 at Y0 = 0, and L/L0 1.0103 at Y0 = 1e11 Pa)."),
         "few particles": (
             "A single particle moves exactly ballistically (energy error "
             f"{_e(O, 'one_particle')}); next to the axis it stays at r = dx/2; against a wall it bounces off "
@@ -224,7 +229,9 @@ def main(argv=None):
     try:
         S.PHYSICS.update(physics_options(parse_sets(args.sets, SOLVER_PARAMS, "the catalogue (physics options)")))
         import warpsph as ws
-        ws.Physics(**S.PHYSICS).validated()          # options that exclude each other: refused before any run
+        from warpsph.kernels.geometry import GEOMETRIES
+        for g in GEOMETRIES:                         # options that exclude each other: refused before any run
+            ws.Physics(**S.PHYSICS).for_geometry(g).validated()
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -60,7 +60,7 @@ class Case:
         scene.name = self.name
         scene.units = self.units
         scene.with_physics(precision=v["precision"], **physics_options(v))
-        scene.physics.validated()
+        scene.physics.for_geometry(scene.geometry).validated()
         return scene
 
     @property

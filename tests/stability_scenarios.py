@@ -58,12 +58,6 @@ MOMENTUM_TOL = {geo.PLANE: 1e-9, geo.THREE_D: 1e-9, geo.AXISYMMETRIC: 0.02}
 # Known contract violations (measured on the CPU at the catalogue's resolutions; the texts say why).
 MOMENTUM_CHECK = "momentum within tolerance"
 U_CHECK = "internal energy u >= -3 % e0"
-AXIS_MOMENTUM = ("axis images (axisymmetric): the axis-image forces are not pair-antisymmetric, the axial momentum "
-                 "error grows over the wave transits past the 2 % tolerance, and no guard watches momentum; measured {}")
-AXIS_U = ("near the axis (axisymmetric): the axis-image pair terms (kernels/passes.py, pass 2: images carry the "
-          "signed weight -r_j) are not pair-antisymmetric, energy is conserved only up to them, and u goes negative "
-          "within the images' reach (r < 1.9 dx with the cubic kernel's 2.4 dx support); no guard checks u >= 0; "
-          "measured {}")
 PAIR_U = ("negative u away from any axis: the pair-symmetric energy equation (thesis eq. 4-[14]: each particle is "
           "charged half of the pair's pdV work whatever its own P) conserves the total energy but does not keep "
           "u_i >= 0 per particle{}; measured {}")
@@ -470,11 +464,10 @@ def speed_scenario(v):
         return c
 
     regime = {1.0: "elastic", 1e2: "plastic", 5e3: "K/T speed", 3e4: "vaporising"}[v]
+    # u >= 0 holds since the stress moves with its force's conjugate gradient (docs/axisymmetric.md section 15; before:
+    # u_min = -0.52 e0 at r = 0.5 dx); the axial momentum at 1 m/s since the work-conjugate (r, z) form is the default
+    # (section 20; before, with pair_energy = symmetric: 4.2e-2, over the 2 % tolerance)
     known = {}
-    if v == 1.0:
-        # u >= 0 holds since the stress moves with its force's conjugate gradient (docs/axisymmetric.md section 15;
-        # before: u_min = -0.52 e0 at r = 0.5 dx)
-        known = {MOMENTUM_CHECK: AXIS_MOMENTUM.format("4.1e-2")}
     return Scenario(f"speed_{v:g}", "impact speed",
                     f"{regime}: basalt sphere R = {KT_R:g} m at {v:g} m/s into basalt (axisym., Tillotson + Collins, "
                     f"{KT_RES}/R, t = {t_end:.3g} s)", run, "ran", checks, known,
@@ -501,15 +494,15 @@ def density_scenario(ratio, v):
         return execute(key, out, impact_scene(imp, tgt, v), t_end=t_end)
 
     what = "iron into ice-like" if ratio == "10:1" else "ice-like into iron"
-    # 10:1 at 1 km/s ran to the end with u_min = -5.3 e0 at r = 2.6 dx and an axial momentum error of 4.1e-2 until the
-    # stress moved with its force's conjugate gradient (docs/axisymmetric.md section 15); now u stays above -0.068 e0
-    # until the ice's Tillotson sound speed turns imaginary at t = 0.64 s
-    expect = {("10:1", 1e3): "guard:sound_speed", ("1:10", 1e3): "guard:energy", ("10:1", 5e3): "guard:density",
-              ("1:10", 5e3): "guard:density"}[(ratio, v)]
-    known = {U_CHECK: {("10:1", 1e3): PAIR_U.format(HYPO, "u_min = -0.068 e0 before the guard"),
-                       ("1:10", 1e3): AXIS_U.format("u_min = -23 e0 at r = 0.54 dx"),
-                       ("10:1", 5e3): AXIS_U.format("u_min = -0.18 e0 at r = 0.54 dx"),
-                       ("1:10", 5e3): AXIS_U.format("u_min = -14 e0 at r = 0.57 dx")}[(ratio, v)]}
+    # With pair_energy = symmetric (the (r, z) default until 2026-12-25) all four stopped on a guard (sound speed,
+    # energy, density, density) with u_min = -0.068, -23, -0.18 and -14 e0, the last three at r ~ 0.55 dx.  The
+    # work-conjugate form with volume weights (docs/axisymmetric.md sections 19-20) runs all four to the end.
+    expect = "ran"
+    known = {}
+    if (ratio, v) == ("10:1", 1e3):
+        known = {U_CHECK: ("negative u away from the axis with the work-conjugate (r, z) form: an ice-like particle "
+                           "12 dx from the axis, expanded to 0.39 rho0 at its -1 MPa pressure floor, no plastic strain "
+                           "(cause not traced further: docs/axisymmetric.md section 19); measured u_min = -0.089 e0")}
     return Scenario(key, "density ratio",
                     f"{ratio}: {what} (7850 / 785 kg/m^3), R = {KT_R:g} m at {v:g} m/s (axisym., t = {t_end:.3g} s)",
                     run, expect, known=known,
@@ -656,17 +649,16 @@ def strength_scenarios():
                 "length kept (|L/L0 - 1| < 1 %)": (abs(m["length_ratio"] - 1) < 0.01, f"L/L0 {m['length_ratio']:.4f}")}
 
     out.append(Scenario("yield_0", "strength limits", "iron_bar case, yield stress Y0 = 0 (8 across, 40 us)",
+                        # u >= 0 since the work-conjugate (r, z) form is the default (docs/axisymmetric.md section
+                        # 20; before, with pair_energy = symmetric: u_min = -2.3 e0 at r = 3.6 dx)
                         bar_case("yield_0", 0.0), "ran", y0_checks,
-                        {U_CHECK: PAIR_U.format(" (here S = 0 throughout, so the stress update is excluded and the "
-                                                "pressure pair work, viscous heating being >= 0, remains)",
-                                                "u_min = -2.3 e0 at r = 3.6 dx, outside the axis images' reach")},
                         metric=lambda o: f"L/L0 {o.metrics.get('length_ratio', float('nan')):.3f}"))
     out.append(Scenario("yield_1e11", "strength limits", "iron_bar case, yield stress Y0 = 1e11 Pa (elastic limit)",
                         bar_case("yield_1e11", 1e11), "ran", yhuge_checks,
                         # u >= 0 since the stress moves with its force's conjugate gradient (docs/axisymmetric.md
-                        # section 15; before u_min = -0.044 e0 at r = 1.5 dx and L/L0 1.0092)
-                        {"length kept (|L/L0 - 1| < 1 %)": "the elastic bar rings after the rebound; measured L/L0 "
-                                                           "1.0103 at 40 us (docs/axisymmetric.md section 15)"},
+                        # section 15; before u_min = -0.044 e0 at r = 1.5 dx and L/L0 1.0092); the length within 1 %
+                        # since the work-conjugate (r, z) form is the default (section 20; before: L/L0 1.0103)
+                        {},
                         metric=lambda o: f"v_y {o.metrics.get('vy', float('nan')):.0f} m/s after rebound"))
 
     def fluid_run(o_dir):

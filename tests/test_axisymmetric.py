@@ -133,8 +133,9 @@ def test_lattice_hoop_terms_balance_a_uniformly_pressurised_lattice():
     interior particle, the axis column included (the axis images continue the lattice).  The lattice is kept and the
     mass scaled, as the lithostatic initializer does.  Bound 1e-8 P/(rho h): M is computed by central differences of
     the kernel with a step of 1e-7, off by ~3e-10, which times h/r (up to 2.4 at the axis column) is the measured
-    7e-10 (a rounding-level bound would need an analytic kernel derivative).  The exact hoop terms miss it by 1 % of
-    P/(rho r) (2.1e-2 of P/(rho h) at the axis column)."""
+    7e-10 (a rounding-level bound would need an analytic kernel derivative).  The exact hoop terms with the symmetric
+    split (pair_energy = "symmetric") miss it by 1 % of P/(rho r) (2.1e-2 of P/(rho h) at the axis column); the
+    work-conjugate (r, z) default balances it to round-off (test_consistent_form_balances_a_uniform_pressure_...)."""
     s = 0.99
 
     def init(arr, scene):
@@ -143,7 +144,8 @@ def test_lattice_hoop_terms_balance_a_uniformly_pressurised_lattice():
     fluid = ws.Material("fluid", 1000.0, ws.LinearEOS(K=1e9))
     got = {}
     for hoop in ("lattice", "exact"):
-        ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, hoop_terms=hoop)
+        ph = ws.Physics(density_method="continuity", av_alpha=0.0, av_beta=0.0, hoop_terms=hoop,
+                        pair_energy="symmetric")
         sim, x, o = lattice("axisymmetric", init, mat=fluid, physics=ph)
         inner = (x[:, 0] < R - 2.5 * sim.h) & (x[:, 1] < H - 2.5 * sim.h)
         assert (inner & (x[:, 0] < 0.5 * sim.support)).sum() > 10
@@ -333,7 +335,7 @@ def test_consistent_continuity_is_the_density_rate_of_garcia_senz():
     images with their ring radius r_j), at every particle, the axis column included; its hoop part is the normalised
     k_r v_r / r_i of the hoop force (k_r summed on the host, _host_grad_r) instead of the exact v_r / r_i.  The rate is
     evaluated on the host and differentiated along the velocity by central differences (error bound 1e-6 of
-    max |d rho/dt|).  The default continuity equation (plain gradient) differs from it by more than 1e-3."""
+    max |d rho/dt|).  The plain continuity equation (pair_energy = "own") differs from it by more than 1e-3."""
     a = 1e3
 
     def init(arr, scene):
@@ -368,7 +370,8 @@ def test_consistent_continuity_is_the_density_rate_of_garcia_senz():
 
 # The conjugate form and its opt-in variants (docs/axisymmetric.md 18, 19) together: each must keep its algebraic
 # properties (the two variants scale different factors of the same pair terms, so both paths run in one scene).
-CONJUGATE_VARIANTS = {"mass": {}, "volume_axis_factor": dict(pair_weights="volume", axis_factor="kernel")}
+CONJUGATE_VARIANTS = {"mass": dict(pair_weights="mass"), "volume": {},
+                      "volume_axis_factor": dict(pair_weights="volume", axis_factor="kernel")}
 
 
 @pytest.mark.parametrize("variant", list(CONJUGATE_VARIANTS))
@@ -376,7 +379,7 @@ def test_consistent_form_balances_a_uniform_pressure_up_to_the_axis(variant):
     """With pair_energy = "consistent" the own-pressure term of the axis images carries their ring radius, and the
     hoop force the grad r of those images: for a uniform pressure the radial pair sum plus hoop force is then
     algebraically zero at every interior particle, the axis column included (to round-off, bound 1e-9 of
-    P/(rho h) as in the test above; the default's near-axis bound there is 0.05, measured 0.016).  Also with the
+    P/(rho h) as in the test above; pair_energy = "symmetric"'s near-axis bound there is 0.05, measured 0.016).  Also with the
     volume weights and the axis factor, whose hoop coefficient carries the column balance of the scaled sums."""
     s = 0.99
 
@@ -403,8 +406,8 @@ def test_consistent_form_keeps_energy_to_round_off_up_to_the_axis(setup, variant
     sum_i m_i (v_i . a_i + du_i/dt) = 0 to round-off (1e-12 of sum |m v . a|) for random velocities and a perturbed
     density, and (fluid, no viscosity) du_i/dt = (P_i / rho_i^2) d rho_i/dt at every particle (1e-12 of max |du/dt|).
     Also with strength, viscosity and artificial stress, and with a rigid radial wall at r = R (its images carry
-    j's ring radius; with their geometric radius 2 R - r_j the balance was off by 3e-4).  The default misses it near
-    the axis (its axis images' pairs are not antisymmetric; 4e-3 of the scale near the axis).  Also with the volume
+    j's ring radius; with their geometric radius 2 R - r_j the balance was off by 3e-4).  pair_energy = "symmetric" misses
+    it near the axis (its axis images' pairs are not antisymmetric; 4e-3 of the scale near the axis).  Also with the volume
     weights and the axis factor (docs/axisymmetric.md 19), and with Grady-Kipp fracture (half the particles damaged,
     the damaged stress in both passes) across a 10:1 density interface, where the volume weights' factors
     rho_i / rho_j differ from 1."""
@@ -558,16 +561,18 @@ def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
 
 # Energy conservation bounds the kinetic energy of the resting cylinder by its initial value plus the run's energy
 # error (the elastic energy starts at 0): K_max / K0 < 1.5, with the run's energy error below 0.5 K0 checked too
-# (measured: plane strain 0.81, energy error 0.06 K0; pair_energy = "consistent" 0.82, 0.07 K0; at cfl 0.3).
+# (measured: plane strain 0.81, energy error 0.06 K0; the (r, z) default 0.82, 0.07 K0, with mass weights or the axis
+# factor the same to 1e-3; at cfl 0.3).
 @pytest.mark.parametrize("geometry,physics_kw", [
     ("plane", {}),
-    ("axisymmetric", dict(pair_energy="consistent")),
-    ("axisymmetric", dict(pair_energy="consistent", pair_weights="volume", axis_factor="kernel")),
-    pytest.param("axisymmetric", {}, marks=pytest.mark.xfail(
-        strict=True, reason="the default's continuity equation is not the conjugate of its force: K_max / K0 = 52 "
-                            "here; the growth does not depend on the time step (27-33x at 2 ms for cfl 0.05-0.2), "
+    ("axisymmetric", {}),
+    ("axisymmetric", dict(pair_weights="mass")),
+    ("axisymmetric", dict(axis_factor="kernel")),
+    pytest.param("axisymmetric", dict(pair_energy="symmetric"), marks=pytest.mark.xfail(
+        strict=True, reason="the symmetric split's continuity equation is not the conjugate of its force: K_max / K0 = "
+                            "52 here; the growth does not depend on the time step (27-33x at 2 ms for cfl 0.05-0.2), "
                             "docs/axisymmetric.md 18")),
-], ids=["plane", "rz_consistent", "rz_consistent_volume_axis_factor", "rz_default"])
+], ids=["plane", "rz_default", "rz_consistent_mass", "rz_volume_axis_factor", "rz_symmetric"])
 def test_resting_fluid_without_viscosity_stays_at_rest(geometry, physics_kw):
     growth, energy_error = _resting_fluid_growth(physics_kw, geometry)
     print(geometry, physics_kw, "K_max / K0", growth, "energy error / K0", energy_error)
@@ -621,8 +626,9 @@ def bar10(tmp_path_factory):
     return out
 
 
-@pytest.mark.xfail(strict=True, reason="default (exact) hoop terms: D1/D0 1.411 against 3D 1.590 at 10 across "
-                   "(-11 %; issue 10, docs/axisymmetric.md)")
+@pytest.mark.xfail(strict=True, reason="default (the work-conjugate form with volume weights): D1/D0 1.7145 against "
+                   "3D 1.590 at 10 across (+7.8 %; with pair_energy = symmetric, the default until 2026-12-25, 1.411, "
+                   "-11 %; issue 10, docs/axisymmetric.md sections 19-20)")
 def test_default_bar_footprint_matches_3d_at_10_across(bar10):
     """The issue-10 check with the default formulation: footprint within 3 % of 3D at the same spacing."""
     ax, d3 = bar10["exact"]["metrics"], bar10["3d"]["metrics"]
@@ -630,8 +636,8 @@ def test_default_bar_footprint_matches_3d_at_10_across(bar10):
 
 
 def test_bar_footprint_matches_3d_at_10_across(bar10):
-    """Footprint D1/D0 axisymmetric within 3 % of the 3D quarter cylinder at the same spacing (10 across).
-    Before the fix: 1.411 against 1.590 (-11 %); after: 1.603 (+0.8 %)."""
+    """Footprint D1/D0 axisymmetric with the opt-in hoop_terms = consistent within 3 % of the 3D quarter cylinder at
+    the same spacing (10 across): measured 1.603 against 1.590 (+0.8 %)."""
     ax, d3 = bar10["axisymmetric"]["metrics"], bar10["3d"]["metrics"]
     print("D1/D0", ax["footprint_ratio"], d3["footprint_ratio"], "L1/L0", ax["length_ratio"], d3["length_ratio"])
     assert abs(ax["footprint_ratio"] / d3["footprint_ratio"] - 1) < 0.03
@@ -661,24 +667,25 @@ def test_bar_footprint_converges(tmp_path):
     assert abs(D[2] / D[1] - 1) < 0.02
 
 
-# ---- a wider kernel: the axis column runs away (docs/axisymmetric.md section 10, item 10) ------------------------
+# ---- a wider kernel: the axis column ran away with the symmetric split (docs/axisymmetric.md section 10, item 10) -----
 @pytest.mark.xfail(strict=True, raises=ws.GuardTrip,
-                   reason="h = 1.5 dx: the second axis-column particle heats to 2.4e6 J/kg and leaves the axis at "
-                          "1.2 km/s, its neighbours go negative, sound-speed guard at 10.5 us (also at 8 and 20 "
-                          "across, and at h = 1.4 dx); a tube without the axis and 3D run")
-def test_bar_runs_with_a_wider_kernel(tmp_path):
-    """The Taylor bar at 10 across with the cubic kernel at h = 1.5 dx (inside the parameter's 0.5-4 range, a
-    common choice) runs to rest with an energy error below the 1 % warning, as the 3D quarter cylinder does
-    (8 across, h = 1.5 dx: energy error 4.2e-5)."""
-    res = cases.get("iron_bar").run(out=str(tmp_path), write_frames=False, resolution=10, h_factor=1.5)
+                   reason="pair_energy = symmetric (the (r, z) default until 2026-12-25), h = 1.5 dx: the second "
+                          "axis-column particle heats to 2.4e6 J/kg and leaves the axis at 1.2 km/s, its neighbours go "
+                          "negative, sound-speed guard at 10.5 us (also at 8 and 20 across, and at h = 1.4 dx)")
+def test_symmetric_split_bar_runs_with_a_wider_kernel(tmp_path):
+    """The Taylor bar at 10 across with the cubic kernel at h = 1.5 dx and the symmetric split: to rest with an energy
+    error below the 1 % warning, as the 3D quarter cylinder does (8 across, h = 1.5 dx: energy error 4.2e-5)."""
+    res = cases.get("iron_bar").run(out=str(tmp_path), write_frames=False, resolution=10, h_factor=1.5,
+                                    pair_energy="symmetric")
     assert res.summary["energy_error"] < 0.01
 
 
-def test_conjugate_bar_runs_with_a_wider_kernel(tmp_path):
-    """The same bar with pair_energy = "consistent", the work-conjugate (r, z) form (docs/axisymmetric.md 18), whose
-    resting fluid stays at rest: it runs to rest below the 1 % warning (measured 9.8e-5, D1/D0 1.537, L1/L0 0.846)."""
-    res = cases.get("iron_bar").run(out=str(tmp_path), write_frames=False, resolution=10, h_factor=1.5,
-                                    pair_energy="consistent")
+def test_bar_runs_with_a_wider_kernel(tmp_path):
+    """The same bar with the default, the work-conjugate (r, z) form (docs/axisymmetric.md 18-20), whose resting fluid
+    stays at rest: it runs to rest below the 1 % warning (measured 9.6e-5, D1/D0 1.534, L1/L0 0.846; with mass weights 9.8e-5, 1.537, 0.846)."""
+    res = cases.get("iron_bar").run(out=str(tmp_path), write_frames=False, resolution=10, h_factor=1.5)
+    print("h = 1.5 dx:", res.summary["status"], res.summary["energy_error"], res.summary["metrics"]["footprint_ratio"],
+          res.summary["metrics"]["length_ratio"])
     assert res.summary["status"] == "stopped"
     assert res.summary["energy_error"] < 0.01
 
@@ -687,7 +694,8 @@ def test_conjugate_bar_runs_with_a_wider_kernel(tmp_path):
 # The iron bar with yield_stress = 0 (a Mie-Grueneisen fluid) hitting the wall at 200 m/s, footprint D/D0 at a
 # fixed time t = 20 us (docs/axisymmetric.md section 10), 4 outputs (the output times enter the step sequence:
 # with 20 outputs the numbers differ by up to 0.4 %).  Measured (CPU, fp64) with these settings: 10 across 3D
-# 1.7807, (r, z) default 1.5171 (-14.8 %), consistent hoop terms with viscosity_rz = 3d 1.8023 (+1.2 %); 20
+# 1.7807, (r, z) default 1.7924 (+0.7 %; with pair_energy = symmetric, the default until 2026-12-25, 1.5171, -14.8 %),
+# consistent hoop terms with viscosity_rz = 3d 1.8023 (+1.2 %); 20
 # across 3D 1.9006, matched 1.9040 (+0.2 %).  Window: the issue's 3 % for the bar footprint, applied here to
 # the same footprint without strength.
 FLUID = dict(yield_stress=0.0, t_end=20e-6, frames=4)
@@ -711,8 +719,10 @@ def fluid10(tmp_path_factory):
     return _fluid_footprints(tmp_path_factory.mktemp("fluid10"), 10, FLUID_VARIANTS)
 
 
-@pytest.mark.xfail(strict=True, reason="default (r, z): D/D0 1.517 against 3D 1.781 at 10 across (-15 %)")
 def test_default_fluid_cylinder_spreads_like_3d(fluid10):
+    """The default (r, z) form: within 3 % of 3D at 10 across (measured 1.7924 against 1.7807, +0.7 %; with pair_energy = symmetric,
+    the default until 2026-12-25: 1.517, -14.8 %)."""
+    print(fluid10)
     assert abs(fluid10["default"] / fluid10["3d"] - 1) < 0.03
 
 
@@ -767,13 +777,11 @@ def _stability_scenes():
     }
 
 
-GAPS = {  # measured with the default (exact) hoop terms; in brackets with hoop_terms="consistent"
-    "impact_100": ("u_min -4.68 J/kg (round-off bound 1e-5 J/kg) at r = 1.5 dx, 7.5 dx deep: the pair-symmetric pressure-work "
-                   "split (consistent: passes; pair_energy=own: passes here, worse in three other catalogue scenes, "
-                   "docs/axisymmetric.md section 16)"),
-    "impact_5000": ("axis column 0.317 dx from its start (consistent: 0.33 dx); u_min >= 0.  The flow's radial stretch: "
-                    "3D at the same spacing moves its near-axis particles 0.43 dx, and against the flow the (r, z) "
-                    "column drifts 0.009 dx (test_axis_column_follows_the_flow, docs/axisymmetric.md section 16.1)"),
+GAPS = {  # measured with the default (the work-conjugate form with volume weights); before it, with pair_energy =
+    # symmetric, impact_100 also missed u >= 0 (u_min -4.68 J/kg at r = 1.5 dx, 7.5 dx deep)
+    "impact_5000": ("axis column 0.325 dx from its start (pair_energy = symmetric: 0.317 dx); u_min >= 0.  The "
+                    "flow's radial stretch: 3D at the same spacing moves its near-axis particles 0.43 dx "
+                    "(test_axis_column_is_stretched_as_in_3d, docs/axisymmetric.md section 16.1)"),
 }
 
 
@@ -798,7 +806,8 @@ def test_axis_column_follows_the_flow(key, gradient):
     """The same scenes (and with the corrected gradient): a column that follows the flow leaves its start wherever
     the flow stretches the axis region radially (the 5 km/s impact: ~1.6x), so here the axis column's mean r must stay
     within the same 0.25 dx of where the flow carries it, r0 times the second column's stretch (`_axis_and_energy`).
-    Measured, standard / corrected: bar 0.002 / 0.0003 dx, 100 m/s 0.001 / 0.0015 dx, 5 km/s 0.009 / 0.029 dx."""
+    Measured, standard / corrected: bar 0.106 / 0.0003 dx, 100 m/s 0.001 / 0.0015 dx, 5 km/s 0.031 / 0.029 dx (the
+    standard gradient with the symmetric split, the default until 2026-12-25: 0.002, 0.001, 0.009 dx)."""
     scene, t_end = _stability_scenes()[key]
     if gradient != "standard":
         scene.with_physics(gradient=gradient)
@@ -813,8 +822,8 @@ def test_axis_column_is_stretched_as_in_3d():
     spacing (a quarter block, two mirrors): the radial stretch r / r0 of the particles next to the axis (the first
     column, r0 = dx/2 in (r, z), r0 = dx/sqrt(2) in 3D) is a property of the flow, so the (r, z) column's mean r must be
     within 0.25 dx (the issue's bound for the axis column) of r0 times the 3D column's mean stretch.  Measured: (r, z)
-    1.634 and 3D 1.611 (at 8 / 16 per radius: 1.760 / 1.869 and 1.681 / 1.738): 0.012 dx apart, while the
-    mean r moves 0.317 dx from its start in (r, z) and 0.43 dx in 3D."""
+    1.651 and 3D 1.611, 0.020 dx apart, while the mean r moves 0.325 dx from its start in (r, z) and 0.43 dx in 3D
+    (with pair_energy = symmetric: 1.634, and at 8 / 16 per radius 1.760 / 1.869 against 3D's 1.681 / 1.738)."""
     import stability_scenarios as st
     rz, d3 = (st.axis_column_stretch(g, 5e3)["col1_stretch"] for g in ("axisymmetric", "3d"))
     print({"axisymmetric": rz, "3d": d3})
@@ -823,12 +832,12 @@ def test_axis_column_is_stretched_as_in_3d():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("key", ["bar", "impact_100", "impact_5000"])
-def test_consistent_pair_energy_keeps_u_nonnegative(key):
-    """The same scenes with pair_energy = "consistent" (docs/axisymmetric.md 16.8): no particle ends with negative
-    specific internal energy beyond round-off (1e-9 of the largest |u|), issue 10's check; the default misses it in
-    the 100 m/s impact (-4.68 J/kg, the strict xfail above)."""
+def test_conjugate_form_with_mass_weights_keeps_u_nonnegative(key):
+    """The same scenes with the conjugate form's mass weights (pair_weights = "mass", docs/axisymmetric.md 18): no
+    particle ends with negative specific internal energy beyond round-off (1e-9 of the largest |u|), issue 10's check;
+    pair_energy = "symmetric" misses it in the 100 m/s impact (-4.68 J/kg)."""
     scene, t_end = _stability_scenes()[key]
-    scene.with_physics(pair_energy="consistent")
+    scene.with_physics(pair_weights="mass")
     drift, flow, umin, uscale = _axis_and_energy(scene, t_end)
     print(key, "u_min", umin, "max|u|", uscale, "axis drift/dx", drift, "against the flow", flow)
     assert umin > -1e-9 * uscale
@@ -836,43 +845,15 @@ def test_consistent_pair_energy_keeps_u_nonnegative(key):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("res", [10, 20, 40])
-def test_consistent_pair_energy_bar_keeps_u_nonnegative(tmp_path, res):
-    """iron_bar at 10 / 20 / 40 across with pair_energy = "consistent": u >= 0 to round-off at rest (the own split
-    with the weighted continuity alone stopped on the sound-speed guard at 10 across and ended at -1.7e6 J/kg at 40,
-    section 16.8).  Measured with the conjugate form of section 18: u_min +7.3 / +5.1 / +3.9 J/kg."""
-    r = cases.get("iron_bar").run(out=str(tmp_path), resolution=res, write_frames=False, pair_energy="consistent")
+def test_bar_keeps_u_nonnegative(tmp_path, res):
+    """iron_bar at 10 / 20 / 40 across: u >= 0 to round-off at rest (the own split with the weighted continuity alone
+    stopped on the sound-speed guard at 10 across and ended at -1.7e6 J/kg at 40, section 16.8).  Measured with the
+    default (conjugate form, volume weights): u_min +7.4 / +5.1 / +3.9 J/kg (with mass weights +7.3 / +5.1 / +3.9)."""
+    r = cases.get("iron_bar").run(out=str(tmp_path), resolution=res, write_frames=False)
     u = r.snapshot["u"]
     print(res, "u_min", u.min(), "D1/D0", r.summary["metrics"]["footprint_ratio"],
           "L1/L0", r.summary["metrics"]["length_ratio"], "energy error", r.summary["energy_error"])
     assert u.min() > -1e-9 * np.abs(u).max()
-
-
-VOLUME_DENSITY_GAPS = {"density_10to1_1000": "u_min -0.089 e0 (bound -0.03 e0) at t = 2 s in an ice-like particle 12 dx "
-                                             "from the axis, expanded to 0.39 rho0 at its -1 MPa pressure floor, no "
-                                             "plastic strain (not traced further; the default: -0.068 e0 when its "
-                                             "sound-speed guard stops it at 0.64 s)"}
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("key", ["density_10to1_1000", "density_1to10_1000", "density_10to1_5000",
-                                 "density_1to10_5000"])
-def test_volume_weights_carry_the_density_ratio_contacts_to_the_end(key, tmp_path, monkeypatch):
-    """The stability catalogue's density-ratio contacts (iron and an ice-like solid, 10:1, at 1 and 5 km/s) with the
-    conjugate form and volume weights (docs/axisymmetric.md 19): each runs to its end time (the default stops on a
-    guard in all four; the conjugate form with mass weights on the density guard at 1 km/s, a light particle's
-    continuity density falling to 0) within the catalogue's contract: output whole, energy error <= 3 %, axial
-    momentum <= 2 %, u >= -3 % e0 (tests/stability_scenarios.py)."""
-    import stability_scenarios as st
-    monkeypatch.setattr(st, "PHYSICS", dict(pair_energy="consistent", pair_weights="volume"))
-    sc = next(s for s in st.SCENARIOS if s.key == key)
-    o = st.run_scenario(sc, str(tmp_path / key))
-    print(key, o.status, o.energy_error, o.momentum_error, o.metrics.get("u_min"), o.checks)
-    assert o.status == "ran", o.message
-    failed = {k: txt for k, (ok, txt) in o.checks.items() if not ok and k != "outcome as expected"}
-    if key in VOLUME_DENSITY_GAPS and set(failed) == {st.U_CHECK}:
-        pytest.xfail(VOLUME_DENSITY_GAPS[key])
-    assert not failed
-    assert key not in VOLUME_DENSITY_GAPS, "the known gap no longer shows: update VOLUME_DENSITY_GAPS"
 
 
 # ---- the artificial viscosity in (r, z) against 3D (docs/axisymmetric.md section 8) ----------------------------------

@@ -9,6 +9,7 @@ import h5py
 import numpy as np
 import pytest
 
+import warpsph as ws
 from warpsph import cases
 from warpsph.checkpoint import read_checkpoint, write_checkpoint
 from warpsph.errors import InputError
@@ -134,3 +135,18 @@ def test_symmetric_tensors_stored_as_six_components_and_old_3x3_checkpoints_load
     sim.state.load_arrays(old)
     for k, v in sim.state.host_arrays().items():
         np.testing.assert_array_equal(v, now[k], err_msg=k)
+
+
+def test_restart_with_another_formulation_warns(tmp_path):
+    """A checkpoint written with the former (r, z) default (pair_energy = symmetric), restarted through the API with
+    a scene of the current default: the run continues and says so in summary.json's warnings."""
+    bar = cases.get("iron_bar")
+    a = ws.run(bar.scene(resolution=6, pair_energy="symmetric"), out=str(tmp_path / "a"), t_end=4e-6, frames=2,
+               quiet=True, write_frames=False)
+    assert a.summary["pair_energy"] == "symmetric" and not a.summary["warnings"]
+    b = ws.run(bar.scene(resolution=6), out=str(tmp_path / "b"), t_end=8e-6, frames=2, quiet=True,
+               write_frames=False, restart=str(tmp_path / "a" / "checkpoints" / "checkpoint.h5"))
+    print(b.summary["warnings"])
+    assert b.summary["pair_energy"] == "consistent" and b.summary["pair_weights"] == "volume"
+    assert any("pair_energy = 'symmetric'" in w for w in b.summary["warnings"])
+    assert any("pair_weights = 'mass'" in w for w in b.summary["warnings"])

@@ -343,8 +343,9 @@ SLOPE_GAP = ("measured: no slope at resolution 16 (fewer than 3 fragments betwee
              "fragment and single-particle debris); 0.31 at resolution 20 (33600 particles, 100 s) vs 0.6 (Nakamura "
              "& Fujiwara 1991's fine fragments, 1e-5 .. 5e-4 M_t, below one particle's 5.8e-5 M_t at resolution 16); "
              "0.82 / 1.09 at 32 / 48 (one H100: the slope steepens through 0.6 with resolution, not converged)")
-AXI_GAP = ("measured largest fragment 0.060 of the target (BA94 flaws, seed 0; 0.061 seed 1; 0.135 at resolution "
-           "16, 0.17 at 20; 0.10 with BA99 flaws) vs 0.31: the head-on axisymmetric shot leaves 83 % of the target "
+AXI_GAP = ("measured largest fragment 0.047 of the target (BA94 flaws, seed 0) vs 0.31; with pair_energy = symmetric, "
+           "the (r, z) default until 2026-12-25, 0.060 (0.061 seed 1; 0.135 at resolution 16, 0.17 at 20; 0.10 "
+           "with BA99 flaws), where the head-on axisymmetric shot left 83 % of the target "
            "at D = 1 where the 3D head-on shot at resolution 16 leaves 70 % and keeps 0.28")
 
 

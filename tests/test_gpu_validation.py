@@ -50,10 +50,12 @@ def oblique(tmp_path_factory):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="measured at resolution 16 (H200 and H100, benchmarks/results/kt_oblique.md): "
-                   "round (along/across 1.000), D_tc +12.0 % and crater mass +32 % against (r, z) in the same 2.5 L x 2 L "
-                   "block (73.1 against 65.3 km; +8.4 % and +26 % before the (r, z) stress rate of docs/axisymmetric.md "
-                   "section 15); unconfined (6 L x 6 L, resolution 12) D_tc +15.1 % (+11.8 % before): bounded by the "
-                   "(r, z) formulation (issue 10, docs/axisymmetric.md sections 8, 11 and 15)")
+                   "round (along/across 1.000), D_tc +6.2 % and crater mass +31 % against (r, z) in the same 2.5 L x 2 L "
+                   "block (73.1 against 68.8 km, the (r, z) run on the CPU; +12.0 % and +32 % with pair_energy = "
+                   "symmetric, the (r, z) default until 2026-12-25, and +8.4 % and +26 % before the (r, z) stress "
+                   "rate of docs/axisymmetric.md section 15); unconfined (6 L x 6 L, resolution 12, pair_energy = "
+                   "symmetric) D_tc +15.1 % (+11.8 % before): bounded by the (r, z) formulation (issue 10, "
+                   "docs/axisymmetric.md sections 8, 11, 15 and 20)")
 def test_vertical_3d_against_axisymmetric_at_16(oblique, tmp_path_factory):
     m3 = oblique(90)
     from warpsph.cases.kt_impact import TARGET_3D
@@ -90,14 +92,15 @@ def test_angle_scaling_sin_one_third_at_16(oblique, angle):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="measured at 20 across (CPU): D1/D0 1.673 vs 3D 1.750 (-4.4 %), L1/L0 0.8359 vs 0.8255 "
-                          "(+1.3 %)", strict=True)
+@pytest.mark.xfail(reason="measured at 20 across (CPU): D1/D0 1.7032 vs 3D 1.750 (-2.7 %, within 3 %), L1/L0 0.8378 "
+                          "vs 0.8255 (+1.5 %); with pair_energy = symmetric, the (r, z) default until 2026-12-25, "
+                          "1.5555 (-11.1 %) and 0.8323 (+0.8 %)", strict=True)
 def test_bar_matches_3d_at_20_across(tmp_path):
-    """iron_bar, hoop_terms = consistent: L1/L0 within 1 % and D1/D0 within 3 % of 3D at 20 across."""
+    """iron_bar, default physics: L1/L0 within 1 % and D1/D0 within 3 % of 3D at 20 across."""
     got = {}
     for g in ("axisymmetric", "3d"):
         res = cases.get("iron_bar").run(out=str(tmp_path / g), write_frames=False, geometry=g, resolution=20,
-                                        hoop_terms="consistent", device=GPU)
+                                        device=GPU)
         got[g] = res.summary["metrics"]
     ax, d3 = got["axisymmetric"], got["3d"]
     print("D1/D0", ax["footprint_ratio"], d3["footprint_ratio"], "L1/L0", ax["length_ratio"], d3["length_ratio"])

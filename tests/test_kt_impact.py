@@ -55,9 +55,9 @@ def test_modern_default_runs(modern):
 
 @pytest.mark.xdist_group("kt_modern")
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured 79.0 km (0.85 of pi-scaling), 11.7 km below the reference band "
-                   "[92.6, 100] km widened by 2 dx = 1.9 km: a model difference (the same at twice the "
-                   "resolution, README); candidates: a vertical impact in axisymmetry, Collins strength without "
+@pytest.mark.xfail(strict=True, reason="measured 76.7 km (0.83 of pi-scaling), 14.0 km below the reference band "
+                   "[92.6, 100] km widened by 2 dx = 1.9 km (78.0 km at resolution 80, GPU): a model difference "
+                   "(docs/axisymmetric.md section 20; 75.3 km with pair_energy = symmetric); candidates: a vertical impact in axisymmetry, Collins strength without "
                    "damage or acoustic fluidisation, the transient crater taken at maximum cavity volume (t = 39 s "
                    "against the scaling's formation time of 54 s)")
 def test_modern_crater_diameter_against_scaling_and_chicxulub(modern):
@@ -69,7 +69,7 @@ def test_modern_crater_diameter_against_scaling_and_chicxulub(modern):
 
 @pytest.mark.xdist_group("kt_modern")
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured 20.8 km (depth/diameter 0.26), 6.2 km below the band [27.0, 33.7] "
+@pytest.mark.xfail(strict=True, reason="measured 20.2 km (depth/diameter 0.26), 6.0 km below the band [26.2, 33.7] "
                    "km (Chicxulub's 30 km, D/2 sqrt 2 of the measured and of the scaling diameter, +- dx): "
                    "the modelled cavity is shallower than a simple transient crater; same candidates as the "
                    "diameter")
@@ -87,9 +87,9 @@ def test_modern_crater_depth_against_chicxulub(modern):
 
 @pytest.mark.xdist_group("kt_modern")
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured 1.70e17 kg = 1.69x the pi-scaling crater mass, beyond the band "
+@pytest.mark.xfail(strict=True, reason="measured 1.64e17 kg = 1.63x the pi-scaling crater mass, beyond the band "
                    "1.005e17 kg x [0.94, 1.33] (the diameter band and its 2 dx allowance, cubed): the cavity is "
-                   "narrower and shallower than the scaling's but fuller (volume 6.3e13 m^3, 1.24x the paraboloid "
+                   "narrower and shallower than the scaling's but fuller (volume 6.06e13 m^3, 1.30x the paraboloid "
                    "of its own diameter and depth)")
 def test_modern_crater_mass_against_scaling(modern):
     m = modern.summary["metrics"]
@@ -130,9 +130,9 @@ def test_modern_ejecta_mu_from_mass(modern):
 
 @pytest.mark.xdist_group("kt_modern")
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured mu = 0.72 +- 0.04 from v(x) over 18-31.6 km with the HH2011 C2 "
-                   "rim factor divided out, outside 0.55 +- 0.08 by 0.09 (0.81 at twice the resolution); it moves "
-                   "with the comparison, not the physics: 0.43 without the rim factor, 0.52 with the C1 constants "
+@pytest.mark.xfail(strict=True, reason="measured mu = 0.774 +- 0.049 from v(x) over 18-30.7 km with the HH2011 C2 "
+                   "rim factor divided out, outside 0.55 +- 0.08 by 0.14; at an earlier commit (0.72 then, 0.81 at "
+                   "twice the resolution) it moved with the comparison, not the physics: 0.43 without the rim factor, 0.52 with the C1 constants "
                    "(n2 = 1.5), 0.60 with the launch surface at 2 dx; the resolved range spans only a factor 1.8 "
                    "in launch position (R/a = 2.6); benchmarks/results/kt_ejecta.md")
 def test_modern_ejecta_mu_from_velocity(modern):

@@ -136,8 +136,8 @@ def test_kdk_beyond_its_stable_courant_number_is_refused(tmp_path, cfl):
 
 
 @pytest.mark.parametrize("sets", [["bogus=1"], ["pair_energy=x"], ["pair_energy=consistent", "density_method=summation"],
-                                  ["pair_energy=consistent", "hoop_terms=lattice"], ["pair_weights=volume"],
-                                  ["axis_factor=kernel"]])
+                                  ["pair_energy=consistent", "hoop_terms=lattice"], ["pair_energy=symmetric", "pair_weights=volume"],
+                                  ["pair_energy=own", "axis_factor=kernel"]])
 def test_catalogue_refuses_bad_options(tmp_path, sets):
     """benchmarks/stability.py --set: an unknown option, a bad value or options that exclude each other give one line
     on stderr and exit code 2 before any scenario runs; nothing is written."""

@@ -88,8 +88,8 @@ def resolve(params, values):
 SOLVER_PARAMS = [
     Param("kernel", "cubic", kind="choice", choices=tuple(KERNELS), help="smoothing kernel"),
     Param("h_factor", None, "1", lo=0.5, hi=4.0, optional=True, help="smoothing length h / dx (none: the kernel's default; "
-          "axisymmetric: with the cubic kernel h >= 1.4 dx makes the axis column unstable in the Taylor bar, "
-          "docs/axisymmetric.md section 10; pair_energy=consistent runs it, section 18)"),
+          "axisymmetric: with the cubic kernel h >= 1.4 dx made the axis column unstable in the Taylor bar with "
+          "pair_energy=symmetric, docs/axisymmetric.md section 10; the default conjugate form runs it, section 20)"),
     Param("integrator", "kdk", kind="choice", choices=("kdk", "rk4"), help="time integrator"),
     Param("density_method", "continuity", kind="choice", choices=("continuity", "summation"), help="density formulation"),
     Param("cfl", 0.3, "1", lo=1e-3, hi=1.0, help="Courant number C in dt = C h / max(c_L + |v|)"),
@@ -107,8 +107,9 @@ SOLVER_PARAMS = [
     Param("as_n", 4.0, "1", lo=1.0, hi=10.0, help="artificial-stress exponent n"),
     Param("xsph", 0.0, "1", lo=0.0, hi=1.0, help="XSPH epsilon (0 = off)"),
     Param("hoop_terms", "exact", kind="choice", choices=("exact", "consistent", "lattice"),
-          help="axisymmetric hoop terms: exact v_r/r (default; pair_energy=consistent uses its own normalised "
-               "terms instead, docs/axisymmetric.md section 18); consistent: normalised with each particle's SPH "
+          help="axisymmetric hoop terms: exact (default): v_r/r with pair_energy=symmetric or own, and with the "
+               "(r, z) default pair_energy=consistent its own normalised terms (docs/axisymmetric.md section 18); "
+               "consistent (with the symmetric split): normalised with each particle's SPH "
                "grad r (issue 10, experimental: docs/axisymmetric.md); lattice: the exact terms x the kernel's lattice "
                "gradient moment M (0.9908 for the cubic spline at h = 1.2 dx), as the pair sums see a linear field on "
                "the initial lattice, so that a lithostatic or uniformly pressurised lattice is in radial balance "
@@ -123,15 +124,16 @@ SOLVER_PARAMS = [
           help="axisymmetric artificial viscosity: the (r, z) pair sum, a 2D viscosity (default), or its reduction "
                "of the 3D continuum limit: in-plane x (4/5, 24/35) and a hoop viscosity of converging rings "
                "(experimental: docs/axisymmetric.md section 9)"),
-    Param("pair_energy", "symmetric", kind="choice", choices=("symmetric", "own", "consistent"),
-          help="pressure work of a particle pair in du/dt: split half and half (default, thesis eq. 4-[14]), "
-               "charged with each particle's own pressure (own: Price 2012; same total energy, keeps u from being "
-               "drained by neighbours' pressures: docs/axisymmetric.md section 10), or consistent: own, and in "
-               "(r, z) the work-conjugate form: the continuity equation on the force's radius-weighted divergence, "
-               "axis images with their ring radius, hoop terms normalised with the same grad r (so total energy is "
-               "kept to round-off, a uniform pressure balances up to the axis and a resting fluid without "
-               "viscosity stays at rest, which the default does not; experimental: docs/axisymmetric.md section 18; "
-               "not with hoop_terms=lattice)"),
+    Param("pair_energy", "auto", kind="choice", choices=("auto", "symmetric", "own", "consistent"),
+          help="pressure work of a particle pair in du/dt: auto (default): consistent in (r, z) where the other options "
+               "allow it (continuity density, hoop_terms=exact, gradient=standard), symmetric otherwise; symmetric: "
+               "split half and half (thesis eq. 4-[14]; the (r, z) default until 2026-12-25); own: charged with each "
+               "particle's own pressure (Price 2012; same total energy, keeps u from being drained by neighbours' "
+               "pressures: docs/axisymmetric.md section 10); consistent: own, and in (r, z) the work-conjugate form: "
+               "the continuity equation on the force's radius-weighted divergence, axis images with their ring radius, "
+               "hoop terms normalised with the same grad r (total energy kept to round-off, a uniform pressure "
+               "balanced up to the axis, a resting fluid without viscosity at rest: docs/axisymmetric.md sections "
+               "18-20; not with hoop_terms=lattice)"),
     Param("axis_factor", "none", kind="choice", choices=("none", "kernel"),
           help="with pair_energy=consistent in (r, z): the ring-weighted pair sums of particles within the kernel "
                "support of the axis as they are (none, default) or divided by the kernel's continuum overcount f(r/h) "
@@ -139,12 +141,12 @@ SOLVER_PARAMS = [
                "axial and radial linear flow then come out 1.04 / 1.01 of the exact ones instead of 1.41 / 1.34, the "
                "second column's radial one 1.09 instead of 1.00; (r, z) only; experimental: docs/axisymmetric.md "
                "section 19)"),
-    Param("pair_weights", "mass", kind="choice", choices=("mass", "volume"),
+    Param("pair_weights", "auto", kind="choice", choices=("auto", "mass", "volume"),
           help="with pair_energy=consistent in (r, z): the continuity equation's pair sum weighted by the neighbours' "
-               "masses (mass, default) or volumes (volume: d rho_i/dt = rho_i sum_j V_j ..., Colagrossi & Landrini "
-               "2003, so a light particle among heavy ones keeps a positive density), each with its conjugate force "
-               "(volume: (sigma_i + sigma_j) / (rho_i rho_j)); (r, z) only; experimental: docs/axisymmetric.md "
-               "section 19"),
+               "volumes (volume: d rho_i/dt = rho_i sum_j V_j ..., Colagrossi & Landrini 2003, so a light particle "
+               "among heavy ones keeps a positive density) or masses (mass), each with its conjugate force (volume: "
+               "(sigma_i + sigma_j) / (rho_i rho_j)); auto (default): volume with that form, mass otherwise; (r, z) "
+               "only; docs/axisymmetric.md sections 19-20"),
     Param("gradient", "standard", kind="choice", choices=("standard", "corrected"),
           help="velocity gradient and stress force: standard SPH (default) or the corrected (normalised) "
                "kernel gradient with its energy-consistent force (issue 10, experimental: docs/axisymmetric.md)"),

@@ -336,7 +336,7 @@ def estimate(scene, t_end, every, device="cpu", t_now=0.0, n_outputs=None, write
     frames and checkpoints (upper bounds), estimated wall time (from a short calibration: about 40
     steps of the scene, or of a coarser copy of it with about 20000 particles).  Returns a dict; `fits`
     is False (with `why`) when it would not fit in memory or on disk."""
-    ph = scene.physics.validated()
+    ph = scene.physics.for_geometry(scene.geometry).validated()
     n, exact = estimate_particles(scene)
     dev_pp, host_pp = _bytes_per_particle(ph.precision, ph.integrator)
     est = dict(particles=n, particles_exact=exact, precision=ph.precision, integrator=ph.integrator,
@@ -563,6 +563,11 @@ def _run(scene, out, t_end, device, quiet, name, parameters, track, stop, metric
         check_compatible(ckpt, name, sim, path=restart)
         st = dict(ckpt["state"], dt_floor=ckpt["attrs"]["dt_floor"])
         old_cfl = float(ckpt["attrs"]["physics"].get("cfl", sim.physics.cfl))
+        for k in ("pair_energy", "pair_weights"):      # a checkpoint of another formulation (e.g. before the (r, z)
+            old = ckpt["attrs"]["physics"].get(k, "symmetric" if k == "pair_energy" else "mass")  # default changed)
+            if old != getattr(sim.physics, k):
+                warnings.append(f"the checkpoint was written with {k} = {old!r}; the run continues with "
+                                f"{getattr(sim.physics, k)!r} (Physics({k}={old!r}) keeps the former)")
         dtm = float(np.asarray(st.get("dt_min", [0.0])).ravel()[0])        # the stored CFL candidate
         if int(ckpt["attrs"]["step"]) == 0 and dtm >= 1e37:
             # a checkpoint of t = 0 (e.g. a guard's "last good state" before the first step): it is the
@@ -811,7 +816,8 @@ def _summary(result, name, device, wall, state, parameters, E0, warnings):
                geometry=sim.scene.geometry, n_particles=sim.n, steps=sim.steps,
                t_end=hist[-1]["time"] if hist else 0.0, time=sim.time, wall_s=wall, energy_error=e_err,
                momentum_error=p_err,
-               momentum_note=p_note, integrator=ph.integrator, kernel=ph.kernel, dx=sim.scene.dx, h=sim.h,
+               momentum_note=p_note, integrator=ph.integrator, kernel=ph.kernel, pair_energy=ph.pair_energy,
+               pair_weights=ph.pair_weights, dx=sim.scene.dx, h=sim.h,
                bodies=[b.name for b in sim.scene.bodies], units=getattr(sim.scene, "units", "SI"),
                parameters=parameters or {}, metrics={}, warnings=warnings)
     if state["status"] == "stopped":

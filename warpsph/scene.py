@@ -233,14 +233,16 @@ class Physics:
     #                                   (+ rho g . (x_image - x), Adami, Hu & Adams 2012; section 16.11)
     viscosity_rz: str = "2d"          # axisymmetric artificial viscosity: 2d (the (r, z) pair sum) | 3d (its
     #                                   reduction of the 3D continuum limit, opt-in: docs/axisymmetric.md section 9)
-    pair_energy: str = "symmetric"    # pressure work of a pair: symmetric (half each, thesis eq. 4-[14]) | own
+    pair_energy: str = "auto"         # pressure work of a pair: symmetric (half each, thesis eq. 4-[14]) | own
     #                                   (each particle's own P_i, Price 2012; kernels/terms.py) | consistent (own;
     #                                   in (r, z) the work-conjugate form with its own hoop terms: kernels/axisym.py,
-    #                                   opt-in, docs/axisymmetric.md section 18)
+    #                                   docs/axisymmetric.md sections 18-20) | auto (for_geometry: consistent in (r, z)
+    #                                   where the other options allow it, else symmetric)
     axis_factor: str = "none"         # with pair_energy = consistent in (r, z): none | kernel (the weighted pair sums
     #                                   within the support of the axis / the kernel's overcount f(r/h): kernels/axisym.py)
-    pair_weights: str = "mass"        # with pair_energy = consistent in (r, z): mass | volume (the continuity pair sum
+    pair_weights: str = "auto"        # with pair_energy = consistent in (r, z): mass | volume (the continuity pair sum
     #                                   over the neighbours' volumes, Colagrossi & Landrini 2003, and its conjugate force)
+    #                                   | auto (volume with the consistent (r, z) form, else mass)
     gradient: str = "standard"        # standard | corrected: the normalised kernel gradient B_i grad W
     #                                   (Randles & Libersky 1996) in L and the stress force (docs/axisymmetric.md §7)
     fields: tuple = ()                # optional declared per-particle fields to carry (kernels/fields.py),
@@ -272,19 +274,20 @@ class Physics:
         need(self.gradient in ("standard", "corrected"), "gradient", "standard, corrected")
         need(self.viscosity_rz in ("2d", "3d"), "viscosity_rz", "2d, 3d")
         need(self.av_limiter in ("none", "van_leer"), "av_limiter", "none, van_leer")
-        need(self.pair_energy in ("symmetric", "own", "consistent"), "pair_energy", "symmetric, own, consistent")
+        need(self.pair_energy in ("symmetric", "own", "consistent", "auto"), "pair_energy",
+             "symmetric, own, consistent, auto")
         need(self.pair_energy != "consistent" or self.density_method == "continuity", "pair_energy",
              "symmetric or own with density_method = summation (consistent changes the continuity equation)")
         if self.pair_energy == "consistent" and self.hoop_terms == "lattice":
             raise InputError("physics options pair_energy = 'consistent' and hoop_terms = 'lattice' exclude each other "
                              "(in (r, z) the consistent form normalises its own hoop terms)")
         need(self.axis_factor in ("none", "kernel"), "axis_factor", "none, kernel")
-        need(self.axis_factor == "none" or self.pair_energy == "consistent", "axis_factor",
+        need(self.axis_factor == "none" or self.pair_energy in ("consistent", "auto"), "axis_factor",
              "none unless pair_energy = consistent (it scales that form's weighted pair sums)")
-        need(self.pair_weights in ("mass", "volume"), "pair_weights", "mass, volume")
-        need(self.pair_weights == "mass" or self.pair_energy == "consistent", "pair_weights",
+        need(self.pair_weights in ("mass", "volume", "auto"), "pair_weights", "mass, volume, auto")
+        need(self.pair_weights != "volume" or self.pair_energy in ("consistent", "auto"), "pair_weights",
              "mass unless pair_energy = consistent (volume weights are a variant of that form)")
-        need(self.gradient == "standard" or self.pair_energy == "symmetric", "pair_energy",
+        need(self.gradient == "standard" or self.pair_energy in ("symmetric", "auto"), "pair_energy",
              "symmetric with gradient = corrected (the corrected gradient books the pressure work locally)")
         need(self.gradient == "standard" or self.hoop_terms != "consistent", "gradient",
              "standard with hoop_terms = consistent (the corrected gradient keeps the exact hoop terms)")
@@ -314,6 +317,20 @@ class Physics:
         need(len(self.gravity) == 3 and all(isfinite(float(g)) for g in self.gravity), "gravity",
              "three finite numbers")
         return self
+
+    def for_geometry(self, geometry):
+        """These options with the per-geometry defaults ("auto") filled in.  pair_energy: in (r, z) the work-conjugate
+        form (consistent, docs/axisymmetric.md section 20) where the other options allow it (continuity density, exact
+        hoop terms, standard gradient), else symmetric; pair_weights: volume with that (r, z) form, else mass.  An
+        explicit choice is kept as it is (and checked by `validated`)."""
+        pe, pw = self.pair_energy, self.pair_weights
+        if pe == "auto":
+            rz = (geometry == geo.AXISYMMETRIC and self.density_method == "continuity" and self.hoop_terms == "exact"
+                  and self.gradient == "standard")
+            pe = "consistent" if rz else "symmetric"
+        if pw == "auto":
+            pw = "volume" if pe == "consistent" and geometry == geo.AXISYMMETRIC else "mass"
+        return replace(self, pair_energy=pe, pair_weights=pw)
 
     @property
     def h_over_dx(self):
