@@ -504,9 +504,9 @@ def density_scenario(ratio, v):
                            "7-12 dx from the axis, expanded to 0.4-0.5 rho0 at its -1 MPa pressure floor, no plastic "
                            "strain; it needs the deviatoric stress (with the ice's G = 0 the scene keeps u >= 0): along its "
                            "path the pressure work is +980 J/kg and the deviatoric work (with viscous heating >= 0) "
-                           "-1.9e4 J/kg at any time step, where S:S/(4 G rho) is 706 J/kg (docs/axisymmetric.md "
-                           "section 20; candidate: the constant-G hypoelastic law, whose work S:D/rho is not an "
-                           "exact differential when rho changes); measured u_min = -0.089 e0")}
+                           "-1.9e4 J/kg at any time step, the sum of d(S:S/4G)/rho along it -2.2e4 J/kg: the "
+                           "constant-G hypoelastic law's work, not an exact differential when rho changes (785 to "
+                           "411 kg/m^3; docs/axisymmetric.md section 20); measured u_min = -0.089 e0")}
     return Scenario(key, "density ratio",
                     f"{ratio}: {what} (7850 / 785 kg/m^3), R = {KT_R:g} m at {v:g} m/s (axisym., t = {t_end:.3g} s)",
                     run, expect, known=known,
