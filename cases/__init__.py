@@ -60,7 +60,7 @@ class Case:
         scene.name = self.name
         scene.units = self.units
         scene.with_physics(precision=v["precision"], **physics_options(v))
-        scene.physics.for_geometry(scene.geometry).validated()
+        scene.resolved_physics().validated()
         return scene
 
     @property

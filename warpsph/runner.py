@@ -336,7 +336,7 @@ def estimate(scene, t_end, every, device="cpu", t_now=0.0, n_outputs=None, write
     frames and checkpoints (upper bounds), estimated wall time (from a short calibration: about 40
     steps of the scene, or of a coarser copy of it with about 20000 particles).  Returns a dict; `fits`
     is False (with `why`) when it would not fit in memory or on disk."""
-    ph = scene.physics.for_geometry(scene.geometry).validated()
+    ph = scene.resolved_physics().validated()
     n, exact = estimate_particles(scene)
     dev_pp, host_pp = _bytes_per_particle(ph.precision, ph.integrator)
     est = dict(particles=n, particles_exact=exact, precision=ph.precision, integrator=ph.integrator,

@@ -493,6 +493,10 @@ class Scene:
             init(arrays, self)
         return arrays
 
+    def resolved_physics(self):
+        """The physics options with this scene's per-geometry defaults filled in (`Physics.for_geometry`): what runs."""
+        return self.physics.for_geometry(self.geometry)
+
     def with_physics(self, **changes):
         self.physics = replace(self.physics, **changes)
         return self

@@ -98,7 +98,7 @@ def _hoop_moment(ph, geometry):
 
 def scene_spec(scene):
     """The frozen physics description that selects the compiled kernels."""
-    ph = scene.physics.for_geometry(scene.geometry)
+    ph = scene.resolved_physics()
     mats = scene.materials()
     strengths = [m.strength_model() for m in mats if m.strength_model() is not None]
     geometry = scene.geometry
@@ -160,7 +160,7 @@ class Simulation:
 
     def __init__(self, scene, device="cpu", arrays=None, cpu_threads=None):
         self.scene = scene
-        self.physics = ph = scene.physics.for_geometry(scene.geometry).validated()
+        self.physics = ph = scene.resolved_physics().validated()
         self.device = resolve_device(device)
         self.spec = scene_spec(scene)
         self.kernels = {**build_passes(self.spec), **build_integrators(self.spec)}
