@@ -31,6 +31,9 @@
 # consistent: the opt-in pair_energy=consistent on a card (its CUDA-suite test and kt_impact (r, z) at 80);
 # kt3dlim: the vertical 3D kt_impact at 16 with av_limiter=van_leer (the limiter stage's first run alone);
 # limiter: the limited viscosity (--set av_limiter=van_leer) in 3D: iron_bar at 40 and 80 across, kt_impact vertical at 16.
+# limiter16: issue 16's angle runs at 16 (90 / 60 / 45 deg) and the (r, z) run, all with av_limiter=van_leer;
+# limiterbar: the 3D bar with av_limiter=van_leer at 40 and 80 across, and with the default viscosity at 80;
+# weakbar: the bar at av_alpha 0.25, av_beta 0.5: 3D at 80 across, (r, z) at 160 across (and at the default viscosity);
 # plateau [EVERY]: issue 16's angle runs at 16 (90 / 60 / 45 deg) with the crater's volume-plateau range, at the case's
 #          3 s outputs or every EVERY s (docs/axisymmetric.md section 17); histories and summaries back.
 # Everything lands under $OUT; the last lines printed are the tables.  (The calls of 2026-12-15 and their
@@ -244,6 +247,36 @@ case $stage in
       echo "bar 3d $R rc=$?"; grep "^iron_bar:" "$OUT/barlim3d_$R.log"; cp /tmp/barlim3d_$R/summary.json "$OUT/barlim3d_${R}_summary.json"
     done
     ;;
+  limiter16) # issue 16's checks at 16 with the limited viscosity in both geometries (90 / 60 / 45 deg and (r, z))
+    timeout 580 python3 benchmarks/kt_oblique_runs.py --device cuda:0 --angles 90 60 45 --resolution 16 \
+      --set av_limiter=van_leer --out /tmp/ktl > "$OUT/kt_oblique_limiter.log" 2>&1
+    echo "rc=$?"; tail -16 "$OUT/kt_oblique_limiter.log"
+    (cd /tmp && find ktl \( -name summary.json -o -name history.csv -o -name report.md -o -name 'kt_oblique.*' \
+      -o -name ejecta_azimuth.csv \) -print | tar -cf - -T - | tar -xf - -C "$OUT")
+    ;;
+  limiterbar) # the 3D bar at 40 and 80 across with the limited viscosity, and at 80 across with the default one
+    for V in van_leer:40 van_leer:80 none:80; do
+      lim=${V%%:*}; R=${V##*:}
+      timeout 280 python3 -m warpsph.cases iron_bar --device cuda:0 --set geometry=3d --set av_limiter=$lim \
+        --resolution $R --no-frames --quiet --out /tmp/bar3d_${lim}_$R --overwrite > "$OUT/bar3d_${lim}_$R.log" 2>&1
+      echo "bar 3d $lim $R rc=$?"; cp /tmp/bar3d_${lim}_$R/summary.json "$OUT/bar3d_${lim}_${R}_summary.json"
+      python3 -c "import json,sys; s=json.load(open(sys.argv[1])); m=s['metrics']; print(s['n_particles'], s['steps'], \
+        round(s['wall_s'], 1), {k: m.get(k) for k in ('footprint_ratio', 'length_ratio', 'rest_time')})" \
+        "$OUT/bar3d_${lim}_${R}_summary.json" 2>&1 | tail -1
+      cp /tmp/bar3d_${lim}_$R/history.csv "$OUT/bar3d_${lim}_${R}_history.csv" 2>/dev/null
+    done
+    ;;
+  weakbar)  # the bar at the weak viscosity (av_alpha 0.25, av_beta 0.5): 3D at 80 across; (r, z) at 160 across, weak and default
+    for V in 3d:80:0.25 axisymmetric:160:0.25 axisymmetric:160:1; do
+      IFS=: read -r g R a <<< "$V"; b=$(python3 -c "print(2 * $a)")
+      timeout 250 python3 -m warpsph.cases iron_bar --device cuda:0 --set geometry=$g --set av_alpha=$a --set av_beta=$b \
+        --resolution $R --no-frames --quiet --out /tmp/bar_${g}_${R}_$a --overwrite > "$OUT/bar_${g}_${R}_$a.log" 2>&1
+      echo "bar $g $R alpha $a rc=$?"; cp /tmp/bar_${g}_${R}_$a/summary.json "$OUT/bar_${g}_${R}_${a}_summary.json"
+      python3 -c "import json,sys; s=json.load(open(sys.argv[1])); m=s['metrics']; print(s['n_particles'], s['steps'], \
+        round(s['wall_s'], 1), s['energy_error'], {k: m.get(k) for k in ('footprint_ratio', 'length_ratio', 'rest_time')})" \
+        "$OUT/bar_${g}_${R}_${a}_summary.json" 2>&1 | tail -1
+    done
+    ;;
   plateau)  # the oblique runs at 16 with the crater's plateau range (docs/axisymmetric.md section 17)
     every=${2:-}
     timeout 560 python3 benchmarks/kt_oblique_runs.py --device cuda:0 --angles 90 60 45 --resolution 16 \
@@ -254,6 +287,6 @@ case $stage in
       -print | tar -cf - -T - | tar -xf - -C "$OUT")
     ;;
   *)
-    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, issue10, kt80rz, collins_map, consistent, kt3dlim, limiter, plateau)"; exit 2
+    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, issue10, kt80rz, collins_map, consistent, kt3dlim, limiter, limiter16, limiterbar, weakbar, plateau)"; exit 2
     ;;
 esac

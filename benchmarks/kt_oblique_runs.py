@@ -111,10 +111,13 @@ def main(argv=None):
     ap.add_argument("--target", type=float, nargs=2, default=None, metavar=("HALF_WIDTH", "DEPTH"),
                     help="target half-width and depth in impactor diameters (default the 3D case's 2.5 2, which "
                          "confines the crater: docs/axisymmetric.md section 11; 6 6 does not)")
+    ap.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                    help="a kt_impact parameter for every run, 3D and axisymmetric (e.g. av_limiter=van_leer)")
     a = ap.parse_args(argv)
     angles = a.angles or ([60.0] if a.preset == "collins2020" else [90.0, 60.0, 45.0, 30.0])
     common = dict(preset=a.preset, **({"precision": a.precision} if a.precision else {}),
-                  **({"output_every": a.output_every} if a.output_every else {}))
+                  **({"output_every": a.output_every} if a.output_every else {}),
+                  **cases.get("kt_impact").parse_sets(a.sets))
     if a.target is not None:
         if a.preset != "none":
             ap.error("--target applies to the 30 km / 5 km/s scene, not to a preset (it has its own block)")

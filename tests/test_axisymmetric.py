@@ -651,20 +651,40 @@ def test_bar_length_matches_3d_at_10_across(bar10):
     assert abs(ax["length_ratio"] / d3["length_ratio"] - 1) < 0.01
 
 
+# The issue-10 convergence check (footprint at 10 / 20 / 40 across: observed order >= 1, the finest two within 2 %) for
+# the default, the opt-in consistent hoop terms and the default with the limited viscosity of issue 13
+# (av_limiter = van_leer: the Monaghan viscosity of the pair velocities reconstructed linearly to the midpoint with a
+# van Leer limiter, Frontiere, Raskin & Owen 2017; docs/axisymmetric.md sections 14, 21).  u >= 0 to round-off at the
+# finest spacing as in test_bar_keeps_u_nonnegative.
+FOOTPRINT_STUDY = {
+    "default": ({}, "measured D1/D0 1.7145 / 1.7032 / 1.7989 at 10 / 20 / 40 across: increments -0.011, +0.096, no "
+                    "order, finest two 5.6 % apart (the 3D footprint is not converged either at the default viscosity: "
+                    "1.590 / 1.750 / 1.940, it follows the viscous length alpha dx, docs/axisymmetric.md section 13)"),
+    "consistent": (dict(hoop_terms="consistent"), "measured D1/D0 = 1.603 / 1.673 / 1.761 at 10 / 20 / 40 across: the "
+                   "increments grow (0.070, 0.088), finest two 5.3 % apart"),
+    "limiter": (dict(av_limiter="van_leer"), None),
+}
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(reason="measured D1/D0 = 1.603 / 1.673 / 1.761 at 10 / 20 / 40 across: the increments grow "
-                          "(0.070, 0.088), finest two 5.3 % apart (before: 1.411 / 1.562 / 1.678, order 0.38, "
-                          "6.9 %); the 3D solver itself moves 10 % from 10 to 20 across", strict=True)
-def test_bar_footprint_converges(tmp_path):
-    D = []
+@pytest.mark.parametrize("variant", [pytest.param(k, marks=[pytest.mark.xfail(strict=True, reason=why)] if why else [])
+                                     for k, (_, why) in FOOTPRINT_STUDY.items()])
+def test_bar_footprint_converges(tmp_path, variant):
+    """Measured with the limiter (CPU, fp64, 2026-12-25): D1/D0 1.9190 / 1.8875 / 1.8821 (increments -0.0315,
+    -0.0054: order 2.5; finest two 0.29 % apart), u_min +21 / +13 / +7.5 J/kg; at 80 across 1.8686 (one spacing,
+    dx / D0 = 0.0125, below 40 across).  With the symmetric split (the (r, z) default until 2026-12-25) the same
+    limiter gave 1.592 / 1.706 / 1.763 (3.3 %) and u down to -8.1e3 J/kg (section 14)."""
+    D, u_min = [], None
     for res in (10, 20, 40):
         r = cases.get("iron_bar").run(out=str(tmp_path / str(res)), write_frames=False, resolution=res,
-                                        hoop_terms="consistent")
+                                      **FOOTPRINT_STUDY[variant][0])
         D.append(r.summary["metrics"]["footprint_ratio"])
-    print("D1/D0 at 10/20/40:", D)
+        u_min = float(r.snapshot["u"].min()), float(np.abs(r.snapshot["u"]).max())
+    print(variant, "D1/D0 at 10/20/40:", D, "u_min, |u|max at 40:", u_min)
     order = np.log2(abs(D[1] - D[0]) / abs(D[2] - D[1]))
     assert order >= 1.0
     assert abs(D[2] / D[1] - 1) < 0.02
+    assert u_min[0] > -1e-9 * u_min[1]
 
 
 # ---- a wider kernel: the axis column ran away with the symmetric split (docs/axisymmetric.md section 10, item 10) -----
