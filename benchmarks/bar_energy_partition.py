@@ -1,0 +1,55 @@
+"""Where the Taylor bar's kinetic energy goes (issue 10; docs/axisymmetric.md section 21), from a run's frames:
+plastic work Y eps_p / rho (the case's perfectly plastic von Mises iron), the stored volumetric energy P^2 / (2 K rho)
+(K = rho c^2) and deviatoric energy S:S / (4 G rho), and the rest of the internal energy (the heating that is not
+plastic work: artificial viscosity, and the shock's entropy), each summed over the particles and divided by the
+initial kinetic energy, at every frame.
+
+    python -m warpsph.cases iron_bar --resolution 20 [--set geometry=3d] [--set ...] --out RUN   # with frames
+    python benchmarks/bar_energy_partition.py RUN [RUN ...]
+"""
+import glob
+import json
+import os
+import sys
+
+import meshio
+import numpy as np
+
+from warpsph.materials import armco_iron
+
+
+def partition(run):
+    p = json.load(open(os.path.join(run, "summary.json")))["parameters"]
+    if p.get("strength", "von_mises") != "von_mises" or p.get("hardening", 0.0):
+        raise SystemExit(f"{run}: the plastic work Y eps_p / rho holds for the perfectly plastic bar only")
+    Y, G = p["yield_stress"], armco_iron().shear_modulus
+    rows = []
+    for f in sorted(glob.glob(os.path.join(run, "frames", "*.vtu"))):
+        d = meshio.read(f).point_data
+        m, rho, P = d["mass"], d["density"], d["pressure"]
+        ke = 0.5 * (m * (d["velocity"] ** 2).sum(axis=1)).sum()
+        ie = (m * d["internal_energy"]).sum()
+        wp = (m * Y * d["plastic_strain"] / rho).sum()
+        vol = (m * P ** 2 / (2 * rho * d["sound_speed"] ** 2 * rho)).sum()
+        dev = (m * (d["deviatoric_stress"] ** 2).sum(axis=1) / (4 * G * rho)).sum()
+        rows.append((ke, wp, vol, dev, ie - wp - vol - dev))
+    return np.array(rows) / rows[0][0]
+
+
+def main(argv=None):
+    runs = (argv if argv is not None else sys.argv[1:])
+    if not runs:
+        print(__doc__)
+        return 2
+    for run in runs:
+        a = partition(run)
+        print(f"{run}: frame, KE, plastic work, stored volumetric, stored deviatoric, other heating (/ KE0)")
+        for i in range(0, len(a), 2):
+            print(f"  {i:3d} " + " ".join(f"{q:.4f}" for q in a[i]))
+        if (len(a) - 1) % 2:
+            print(f"  {len(a) - 1:3d} " + " ".join(f"{q:.4f}" for q in a[-1]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
