@@ -7,8 +7,9 @@ Discretisation allowance.  SPH converges to the band from above (the coarse bar 
 study `python benchmarks/resolution_study.py iron_bar --values 10 20 40 --metric length_ratio` (CPU, fp64,
 defaults) gave L1/L0 = 0.84548 / 0.83279 / 0.82309: observed order p = ln(d1/d2)/ln 2 = 0.39 and the
 Richardson estimate of the converged value f_inf = 0.7916 (Roache 1998, §5.4), inside the band.  (Since the
-(r, z) stress moves with its force's conjugate gradient, docs/axisymmetric.md section 15, the study gives 0.84561 /
-0.83235 / 0.82400, order 0.67 and f_inf = 0.810, just above the band: the slow test below is a strict xfail.)  The
+(r, z) stress moves with its force's conjugate gradient, docs/axisymmetric.md section 15, the study gave 0.84561 /
+0.83235 / 0.82400, order 0.67 and f_inf = 0.810, just above the band; with the default of section 20 it gives 0.8501 /
+0.8378 / 0.8248, no order: the slow test below is a strict xfail.)  The
 estimated discretisation error at resolution R is e_R = f_R - f_inf; with Roache's safety factor Fs = 1.25
 for a three-grid study the allowance is ALLOW[R] = 1.25 e_R: 0.067 at 10 across, 0.052 at 20 (the default).
 A value at resolution R must therefore lie in [0.77, 0.80 + ALLOW[R]] (the error is one-sided), and the
@@ -69,8 +70,10 @@ def test_axisymmetric_default(default):
 
 @pytest.mark.xdist_group("bar_default")
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured: L1/L0 0.8456 / 0.8323 / 0.8240 at 10 / 20 / 40 across, order 0.67, "
-                   "Richardson 0.810, above the band's 0.80 (0.807 from 20 / 40 / 80, 80 across 0.8184); the study "
+@pytest.mark.xfail(strict=True, reason="measured with the default (r, z) form (the work-conjugate form with volume "
+                   "weights, docs/axisymmetric.md sections 20-21): L1/L0 0.8501 / 0.8378 / 0.8248 at 10 / 20 / 40 "
+                   "across, increments 0.0124 then 0.0130: no convergence order; over 40 / 80 / 160 across (0.8248 / "
+                   "0.8186 / 0.8136, the last on an H200) order 0.33 and Richardson 0.795, inside the band; the study "
                    "quoted above (0.7916) predates the (r, z) stress rate of docs/axisymmetric.md section 15")
 def test_resolution_study_converges_to_the_band(default, tmp_path):
     """10 / 20 / 40 across: monotone convergence, the Richardson estimate inside the rigid-plastic band, and
