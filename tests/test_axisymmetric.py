@@ -674,17 +674,17 @@ def test_bar_footprint_converges(tmp_path, variant):
     -0.0054: order 2.5; finest two 0.29 % apart), u_min +21 / +13 / +7.5 J/kg; at 80 across 1.8686 (one spacing,
     dx / D0 = 0.0125, below 40 across).  With the symmetric split (the (r, z) default until 2026-12-25) the same
     limiter gave 1.592 / 1.706 / 1.763 (3.3 %) and u down to -8.1e3 J/kg (section 14)."""
-    D, u_min = [], None
+    D, u_end = [], None
     for res in (10, 20, 40):
         r = cases.get("iron_bar").run(out=str(tmp_path / str(res)), write_frames=False, resolution=res,
                                       **FOOTPRINT_STUDY[variant][0])
         D.append(r.summary["metrics"]["footprint_ratio"])
-        u_min = float(r.snapshot["u"].min()), float(np.abs(r.snapshot["u"]).max())
-    print(variant, "D1/D0 at 10/20/40:", D, "u_min, |u|max at 40:", u_min)
+        u_end = float(r.snapshot["u"].min()), float(np.abs(r.snapshot["u"]).max())     # (u_min, max |u|) at rest
+    print(variant, "D1/D0 at 10/20/40:", D, "u_min, max |u| at 40:", u_end)
     order = np.log2(abs(D[1] - D[0]) / abs(D[2] - D[1]))
     assert order >= 1.0
     assert abs(D[2] / D[1] - 1) < 0.02
-    assert u_min[0] > -1e-9 * u_min[1]
+    assert u_end[0] > -1e-9 * u_end[1]
 
 
 # ---- a wider kernel: the axis column ran away with the symmetric split (docs/axisymmetric.md section 10, item 10) -----
