@@ -5,7 +5,10 @@ plastic work: artificial viscosity, and the shock's entropy), each summed over t
 initial kinetic energy, at every frame.
 
     python -m warpsph.cases iron_bar --resolution 20 [--set geometry=3d] [--set ...] --out RUN   # with frames
-    python benchmarks/bar_energy_partition.py RUN [RUN ...]
+    python benchmarks/bar_energy_partition.py [--by-position] RUN [RUN ...]
+
+--by-position adds the plastic work of four classes of particles by their initial position: the outer ring
+(r0 > R - dx), the axis column (r0 < dx), the wall layer (z0 < dx) and the rest (the interior).
 """
 import glob
 import json
@@ -36,8 +39,33 @@ def partition(run):
     return np.array(rows) / rows[0][0]
 
 
+def plastic_work_by_position(run):
+    """Per frame: the plastic work of the outer ring, the axis column, the wall layer and the interior, / KE0."""
+    s = json.load(open(os.path.join(run, "summary.json")))
+    p = s["parameters"]
+    fs = sorted(glob.glob(os.path.join(run, "frames", "*.vtu")))
+    up = 2 if s["geometry"] == "3d" else 1
+    first = meshio.read(fs[0])
+    x0 = first.points
+    r0 = np.hypot(x0[:, 0], x0[:, 1]) if up == 2 else np.abs(x0[:, 0])
+    z0 = x0[:, up] - x0[:, up].min()
+    dx = p["dx"] or p["diameter"] / p["resolution"]
+    outer, axis, wall = r0 > p["diameter"] / 2 - dx, r0 < dx, z0 < dx
+    classes = dict(outer=outer, axis=axis, wall=wall, interior=~(outer | axis | wall))
+    d = first.point_data
+    ke0 = 0.5 * (d["mass"] * (d["velocity"] ** 2).sum(axis=1)).sum()
+    rows = []
+    for f in fs:
+        d = meshio.read(f).point_data
+        wp = d["mass"] * p["yield_stress"] * d["plastic_strain"] / d["density"]
+        rows.append([wp[c].sum() / ke0 for c in classes.values()])
+    return list(classes), np.array(rows)
+
+
 def main(argv=None):
-    runs = (argv if argv is not None else sys.argv[1:])
+    runs = list(argv if argv is not None else sys.argv[1:])
+    by_position = "--by-position" in runs
+    runs = [r for r in runs if r != "--by-position"]
     if not runs:
         print(__doc__)
         return 2
@@ -48,6 +76,11 @@ def main(argv=None):
             print(f"  {i:3d} " + " ".join(f"{q:.4f}" for q in a[i]))
         if (len(a) - 1) % 2:
             print(f"  {len(a) - 1:3d} " + " ".join(f"{q:.4f}" for q in a[-1]))
+        if by_position:
+            names, b = plastic_work_by_position(run)
+            print(f"{run}: frame, plastic work of the " + ", ".join(names) + " particles (/ KE0)")
+            for i in range(0, len(b), 5):
+                print(f"  {i:3d} " + " ".join(f"{q:.4f}" for q in b[i]))
     return 0
 
 
