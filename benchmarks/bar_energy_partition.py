@@ -8,7 +8,9 @@ initial kinetic energy, at every frame.
     python benchmarks/bar_energy_partition.py [--by-position] RUN [RUN ...]
 
 --by-position adds the plastic work of four classes of particles by their initial position: the outer ring
-(r0 > R - dx), the axis column (r0 < dx), the wall layer (z0 < dx) and the rest (the interior).
+(r0 > R - dx), the axis column (r0 < dx), the wall layer (the lowest lattice layer) and the rest (the interior);
+and, at every fifth frame, the plastic mass fraction (eps_p > 0.01) and the mass-weighted mean eps_p in bands of
+initial lattice layers above the wall.
 """
 import glob
 import json
@@ -48,18 +50,27 @@ def plastic_work_by_position(run):
     first = meshio.read(fs[0])
     x0 = first.points
     r0 = np.hypot(x0[:, 0], x0[:, 1]) if up == 2 else np.abs(x0[:, 0])
-    z0 = x0[:, up] - x0[:, up].min()
     dx = p["dx"] or p["diameter"] / p["resolution"]
-    outer, axis, wall = r0 > p["diameter"] / 2 - dx, r0 < dx, z0 < dx
+    layer = np.rint((x0[:, up] - x0[:, up].min()) / dx)        # the lattice layer above the wall, 0, 1, ...
+    outer, axis, wall = r0 > p["diameter"] / 2 - dx, r0 < dx, layer == 0
     classes = dict(outer=outer, axis=axis, wall=wall, interior=~(outer | axis | wall))
     d = first.point_data
     ke0 = 0.5 * (d["mass"] * (d["velocity"] ** 2).sum(axis=1)).sum()
-    rows = []
-    for f in fs:
+    bands = list(zip(BANDS[:-1], BANDS[1:]))
+    rows, profiles = [], []
+    for k, f in enumerate(fs):
         d = meshio.read(f).point_data
-        wp = d["mass"] * p["yield_stress"] * d["plastic_strain"] / d["density"]
+        m, ep = d["mass"], d["plastic_strain"]
+        wp = m * p["yield_stress"] * ep / d["density"]
         rows.append([wp[c].sum() / ke0 for c in classes.values()])
-    return list(classes), np.array(rows)
+        if k % 5 == 0:
+            prof = [float((m[s] * ep[s]).sum() / m[s].sum()) if s.any() else float("nan")
+                    for s in ((layer >= a) & (layer < b) for a, b in bands)]
+            profiles.append((k, float(m[ep > 0.01].sum() / m.sum()), prof))
+    return list(classes), np.array(rows), profiles
+
+
+BANDS = (0, 5, 10, 15, 20, 25, 30, 40, 55, 10 ** 6)   # bands of lattice layers above the wall (initial height / dx)
 
 
 def main(argv=None):
@@ -77,10 +88,14 @@ def main(argv=None):
         if (len(a) - 1) % 2:
             print(f"  {len(a) - 1:3d} " + " ".join(f"{q:.4f}" for q in a[-1]))
         if by_position:
-            names, b = plastic_work_by_position(run)
+            names, b, profiles = plastic_work_by_position(run)
             print(f"{run}: frame, plastic work of the " + ", ".join(names) + " particles (/ KE0)")
             for i in range(0, len(b), 5):
                 print(f"  {i:3d} " + " ".join(f"{q:.4f}" for q in b[i]))
+            print(f"{run}: frame, plastic mass fraction (eps_p > 0.01), mean eps_p in the bands of initial layers "
+                  f"from {list(BANDS[:-1])}")
+            for k, frac, prof in profiles:
+                print(f"  {k:3d} {frac:.3f} " + " ".join(f"{q:.3f}" for q in prof))
     return 0
 
 
