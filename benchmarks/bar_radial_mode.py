@@ -1,0 +1,75 @@
+"""The Taylor bar's radial odd-even mode (issue 10; docs/axisymmetric.md section 21): per lattice column (initial
+radius r0 in bins of dx), over the lattice layers 5-29 above the wall, the mean hoop strain rate v_r / r and the
+deviator's radial-minus-hoop part S_rr - S_thth, at the frames asked for; and the odd-even amplitude of each profile,
+the mean of |f_k - (f_{k-1} + f_{k+1}) / 2| over the columns 2 to 8 (the axis column only as a neighbour: its v_r / r is
+the noisiest; a smooth profile gives ~0, a column-to-column zig-zag its half-height).  In 3D the radial and hoop components are taken in each particle's azimuth.
+
+    python -m warpsph.cases iron_bar --resolution 20 [--set geometry=3d] [--set ...] --out RUN   # with frames
+    python benchmarks/bar_radial_mode.py RUN [RUN ...] [--frames 3 5 10]
+"""
+import argparse
+import glob
+import json
+import os
+import sys
+
+import meshio
+import numpy as np
+
+LAYERS = (5, 30)        # the lattice layers above the wall that are averaged (the plastic zone, off the wall layer)
+COLUMNS = 10            # columns from the axis
+
+
+def column_profiles(run, frame):
+    s = json.load(open(os.path.join(run, "summary.json")))
+    p = s["parameters"]
+    dx = p["dx"] or p["diameter"] / p["resolution"]
+    threed = s["geometry"] == "3d"
+    up = 2 if threed else 1
+    fs = sorted(glob.glob(os.path.join(run, "frames", "*.vtu")))
+    x0 = meshio.read(fs[0]).points
+    f = meshio.read(fs[frame])
+    x, d = f.points, f.point_data
+    r0 = np.hypot(x0[:, 0], x0[:, 1]) if threed else np.abs(x0[:, 0])
+    layer = np.rint((x0[:, up] - x0[:, up].min()) / dx)
+    S = d["deviatoric_stress"].reshape(-1, 3, 3)
+    v = d["velocity"]
+    if threed:
+        r = np.hypot(x[:, 0], x[:, 1])
+        er = np.stack([x[:, 0] / r, x[:, 1] / r, np.zeros_like(r)], axis=1)
+        et = np.stack([-er[:, 1], er[:, 0], np.zeros_like(r)], axis=1)
+        vr = (v * er).sum(axis=1)
+        srr = np.einsum("ni,nij,nj->n", er, S, er)
+        stt = np.einsum("ni,nij,nj->n", et, S, et)
+    else:
+        r, vr, srr, stt = x[:, 0], v[:, 0], S[:, 0, 0], S[:, 2, 2]
+    band = (layer >= LAYERS[0]) & (layer < LAYERS[1])
+    cols = [band & (r0 >= k * dx) & (r0 < (k + 1) * dx) for k in range(COLUMNS)]
+    hoop = np.array([np.mean(vr[c] / r[c]) for c in cols])
+    split = np.array([np.mean(srr[c] - stt[c]) for c in cols])
+    return hoop, split
+
+
+def odd_even(f):
+    g = f[1:]
+    return float(np.mean(np.abs(g[1:-1] - 0.5 * (g[:-2] + g[2:]))))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--frames", type=int, nargs="+", default=[3, 5, 10])
+    a = ap.parse_args(argv)
+    for fr in a.frames:
+        print(f"frame {fr}: per column from the axis (bins of dx), layers {LAYERS[0]}-{LAYERS[1] - 1}")
+        for run in a.runs:
+            hoop, split = column_profiles(run, fr)
+            print(f"  {run}\n    v_r/r [1/ms]      " + " ".join(f"{q / 1e3:6.2f}" for q in hoop)
+                  + f"   odd-even {odd_even(hoop) / 1e3:.2f}"
+                  + "\n    S_rr - S_tt [GPa] " + " ".join(f"{q / 1e9:6.3f}" for q in split)
+                  + f"   odd-even {odd_even(split) / 1e9:.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
