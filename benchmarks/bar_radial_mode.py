@@ -6,6 +6,8 @@ the noisiest; a smooth profile gives ~0, a column-to-column zig-zag its half-hei
 
     python -m warpsph.cases iron_bar --resolution 20 [--set geometry=3d] [--set ...] --out RUN   # with frames
     python benchmarks/bar_radial_mode.py RUN [RUN ...] [--frames 3 5 10]
+    python benchmarks/bar_radial_mode.py runs/kt_impact --frames 2 4 6 --z0=-45e3,-25e3 --columns 12
+        # any (r, z) or 3D run with frames: the particles whose initial height lies in [LO, HI) m
 """
 import argparse
 import glob
@@ -20,10 +22,10 @@ LAYERS = (5, 30)        # the lattice layers above the wall that are averaged (t
 COLUMNS = 10            # columns from the axis
 
 
-def column_profiles(run, frame):
+def column_profiles(run, frame, z0_range=None, columns=COLUMNS):
     s = json.load(open(os.path.join(run, "summary.json")))
     p = s["parameters"]
-    dx = p["dx"] or p["diameter"] / p["resolution"]
+    dx = s.get("dx") or p.get("dx") or p["diameter"] / p["resolution"]
     threed = s["geometry"] == "3d"
     up = 2 if threed else 1
     fs = sorted(glob.glob(os.path.join(run, "frames", "*.vtu")))
@@ -43,8 +45,11 @@ def column_profiles(run, frame):
         stt = np.einsum("ni,nij,nj->n", et, S, et)
     else:
         r, vr, srr, stt = x[:, 0], v[:, 0], S[:, 0, 0], S[:, 2, 2]
-    band = (layer >= LAYERS[0]) & (layer < LAYERS[1])
-    cols = [band & (r0 >= k * dx) & (r0 < (k + 1) * dx) for k in range(COLUMNS)]
+    if z0_range is None:
+        band = (layer >= LAYERS[0]) & (layer < LAYERS[1])
+    else:
+        band = (x0[:, up] >= z0_range[0]) & (x0[:, up] < z0_range[1])
+    cols = [band & (r0 >= k * dx) & (r0 < (k + 1) * dx) for k in range(columns)]
     hoop = np.array([np.mean(vr[c] / r[c]) for c in cols])
     split = np.array([np.mean(srr[c] - stt[c]) for c in cols])
     return hoop, split
@@ -59,14 +64,18 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--frames", type=int, nargs="+", default=[3, 5, 10])
+    ap.add_argument("--z0", type=lambda t: tuple(float(q) for q in t.split(",")), default=None, metavar="LO,HI",
+                    help="initial heights [m] of the particles averaged (default: the bar's layers 5-29 above the wall)")
+    ap.add_argument("--columns", type=int, default=COLUMNS)
     a = ap.parse_args(argv)
+    where = f"layers {LAYERS[0]}-{LAYERS[1] - 1}" if a.z0 is None else f"initial height {a.z0[0]:g} to {a.z0[1]:g} m"
     for fr in a.frames:
-        print(f"frame {fr}: per column from the axis (bins of dx), layers {LAYERS[0]}-{LAYERS[1] - 1}")
+        print(f"frame {fr}: per column from the axis (bins of dx), {where}")
         for run in a.runs:
-            hoop, split = column_profiles(run, fr)
-            print(f"  {run}\n    v_r/r [1/ms]      " + " ".join(f"{q / 1e3:6.2f}" for q in hoop)
-                  + f"   odd-even {odd_even(hoop) / 1e3:.2f}"
-                  + "\n    S_rr - S_tt [GPa] " + " ".join(f"{q / 1e9:6.3f}" for q in split)
+            hoop, split = column_profiles(run, fr, a.z0, a.columns)
+            print(f"  {run}\n    v_r/r [1/s]       " + " ".join(f"{q:9.3g}" for q in hoop)
+                  + f"   odd-even {odd_even(hoop):.3g}"
+                  + "\n    S_rr - S_tt [GPa] " + " ".join(f"{q / 1e9:9.3f}" for q in split)
                   + f"   odd-even {odd_even(split) / 1e9:.3f}")
     return 0
 
