@@ -540,6 +540,37 @@ def test_axis_factor_is_the_continuum_overcount_of_the_ring_weighted_density():
     assert abs(ratio["kernel"] - 1.0) < abs(ratio["none"] - 1.0)
 
 
+# A uniform radial expansion v_r = a r (v_z = 0) has eps_rr = eps_thth = a: no radial-minus-hoop deviatoric rate,
+# dS_rr - dS_thth = 0, in every column and on the axis (the axis condition S_rr = S_thth as r -> 0).  Bound: 0.1 x 2 G a,
+# the accuracy of the standard gradient next to the axis on this lattice (its second column reads 0.067 in every
+# standard form; docs/axisymmetric.md section 21).  Measured (CPU, fp64), axis column / second column: the default
+# (work-conjugate form) 1.743 / 0.067, with mass weights the same, with the axis factor 1.219 / -0.121; the symmetric
+# split -0.009 / 0.067; the corrected gradient 0 / 0.  The bar's and kt_impact's axis columns carry the same defect
+# (S_rr - S_thth 0.25-0.31 GPa in the bar, up to 1.1 GPa in the main job; benchmarks/bar_radial_mode.py).
+AXIS_EXPANSION = {
+    "default": ({}, "the work-conjugate form's axis column: (dS_rr - dS_thth) / (2 G a) = 1.743 for a uniform radial "
+                    "expansion (continuum 0; the symmetric split -0.009, the corrected gradient 0; section 21)"),
+    "symmetric": (dict(pair_energy="symmetric"), None),
+    "corrected": (dict(gradient="corrected"), None),
+}
+
+
+@pytest.mark.parametrize("variant", [pytest.param(k, marks=[pytest.mark.xfail(strict=True, reason=why)] if why else [])
+                                     for k, (_, why) in AXIS_EXPANSION.items()])
+def test_uniform_radial_expansion_has_no_radial_minus_hoop_stress_rate(variant):
+    a = 1.0
+
+    def init(arr, scene):
+        arr["v"][:, 0] = a * arr["x"][:, 0]
+    _, x, o = lattice("axisymmetric", init, physics=ws.Physics(av_alpha=0.0, av_beta=0.0, **AXIS_EXPANSION[variant][0]))
+    column = np.rint(x[:, 0] / DX - 0.5)
+    mid = (x[:, 1] > 0.3 * H) & (x[:, 1] < 0.7 * H) & (x[:, 0] < 0.5 * R)      # off the mirror and the free surface
+    split = (o["dS"][:, 0, 0] - o["dS"][:, 2, 2]) / (2 * MAT.shear_modulus * a)
+    per_column = [float(split[mid & (column == c)].mean()) for c in range(int(0.5 * R / DX))]
+    print(variant, "(dS_rr - dS_thth) / (2 G a) by column:", np.round(per_column, 4))
+    assert max(abs(q) for q in per_column) < 0.1
+
+
 def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
     """Largest kinetic energy over t_end of the resting fluid cylinder of the stability catalogue
     (stability_scenarios.resting_fluid_scene: dx = 0.05 m, c = 1000 m/s, t_end = 40 dx / c, no viscosity, random
