@@ -541,15 +541,21 @@ def test_axis_factor_is_the_continuum_overcount_of_the_ring_weighted_density():
 
 
 # A uniform radial expansion v_r = a r (v_z = 0) has eps_rr = eps_thth = a: no radial-minus-hoop deviatoric rate,
-# dS_rr - dS_thth = 0, in every column and on the axis (the axis condition S_rr = S_thth as r -> 0).  Bound: 0.1 x 2 G a,
-# the accuracy of the standard gradient next to the axis on this lattice (its second column reads 0.067 in every
-# standard form; docs/axisymmetric.md section 21).  Measured (CPU, fp64), axis column / second column: the default
-# (work-conjugate form) 1.743 / 0.067, with mass weights the same, with the axis factor 1.219 / -0.121; the symmetric
-# split -0.009 / 0.067; the corrected gradient 0 / 0.  The bar's and kt_impact's axis columns carry the same defect
-# (S_rr - S_thth 0.25-0.31 GPa in the bar, up to 1.1 GPa in the main job; benchmarks/bar_radial_mode.py).
+# dS_rr - dS_thth = 0, in every column and on the axis (the axis condition S_rr = S_thth as r -> 0).  Bounds, per
+# 2 G a: in the bulk (columns beyond the support of the axis images, r > 2 h) the lattice error of the pair gradient
+# for a linear field, |1 - M| (M the kernel's lattice gradient moment, warpsph/initial.py, 0.9908 here); on the axis
+# column the continuum overcount of the ring-weighted pair sums there, f(r / h) - 1 (kernels/axisym.py, 0.365 at
+# r = dx / 2; checked against quadrature in test_axis_factor_is_the_continuum_overcount_of_the_ring_weighted_density),
+# the largest error the weighted sums are known to carry on the axis.  The second column, inside the images' support
+# but off the axis, has no such bound and is not checked.  Measured (CPU, fp64), axis column / second column / bulk:
+# the default (work-conjugate form) 1.743 / 0.067 / 0.000, with mass weights the same, with the axis factor 1.219 /
+# -0.121 / 0.000; the symmetric split -0.009 / 0.067 / -0.009; the corrected gradient 0 / 0 / 0.  The bar's and
+# kt_impact's axis columns carry the default's defect (S_rr - S_thth 0.25-0.31 GPa in the bar, up to 1.1 GPa in the
+# main job; benchmarks/bar_radial_mode.py, docs/axisymmetric.md section 21).
 AXIS_EXPANSION = {
     "default": ({}, "the work-conjugate form's axis column: (dS_rr - dS_thth) / (2 G a) = 1.743 for a uniform radial "
-                    "expansion (continuum 0; the symmetric split -0.009, the corrected gradient 0; section 21)"),
+                    "expansion, against the ring overcount's 0.365 (continuum 0; the symmetric split -0.009, the "
+                    "corrected gradient 0; docs/axisymmetric.md section 21)"),
     "symmetric": (dict(pair_energy="symmetric"), None),
     "corrected": (dict(gradient="corrected"), None),
 }
@@ -558,17 +564,28 @@ AXIS_EXPANSION = {
 @pytest.mark.parametrize("variant", [pytest.param(k, marks=[pytest.mark.xfail(strict=True, reason=why)] if why else [])
                                      for k, (_, why) in AXIS_EXPANSION.items()])
 def test_uniform_radial_expansion_has_no_radial_minus_hoop_stress_rate(variant):
+    from warpsph.initial import lattice_gradient_moment
+    from warpsph.kernels.axisym import axis_factor_polynomial
+    from warpsph.kernels.smoothing import KERNELS
     a = 1.0
 
     def init(arr, scene):
         arr["v"][:, 0] = a * arr["x"][:, 0]
-    _, x, o = lattice("axisymmetric", init, physics=ws.Physics(av_alpha=0.0, av_beta=0.0, **AXIS_EXPANSION[variant][0]))
+    sim, x, o = lattice("axisymmetric", init,
+                        physics=ws.Physics(av_alpha=0.0, av_beta=0.0, **AXIS_EXPANSION[variant][0]))
     column = np.rint(x[:, 0] / DX - 0.5)
     mid = (x[:, 1] > 0.3 * H) & (x[:, 1] < 0.7 * H) & (x[:, 0] < 0.5 * R)      # off the mirror and the free surface
     split = (o["dS"][:, 0, 0] - o["dS"][:, 2, 2]) / (2 * MAT.shear_modulus * a)
     per_column = [float(split[mid & (column == c)].mean()) for c in range(int(0.5 * R / DX))]
     print(variant, "(dS_rr - dS_thth) / (2 G a) by column:", np.round(per_column, 4))
-    assert max(abs(q) for q in per_column) < 0.1
+    k = KERNELS["cubic"]
+    poly = axis_factor_polynomial(k.f_np, k.support, k.sigma2)
+    q0 = 0.5 * DX / sim.h
+    overcount = max(np.polyval(poly[::-1], q0), 0.0) / q0                     # f(q0) - 1
+    lattice_error = abs(1.0 - lattice_gradient_moment(k, sim.h / DX, 2))
+    bulk = [q for c, q in enumerate(per_column) if (c + 0.5) * DX > k.support * sim.h]
+    assert bulk and max(abs(q) for q in bulk) <= lattice_error * (1 + 1e-6) + 1e-12
+    assert abs(per_column[0]) <= overcount
 
 
 def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
