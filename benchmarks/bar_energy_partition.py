@@ -23,6 +23,18 @@ import numpy as np
 from warpsph.materials import armco_iron
 
 
+def run_layout(run):
+    """A run's summary, spacing dx, axial component, frame files, and per particle its initial radius r0 from the axis
+    and lattice layer above the lowest one (0, 1, ...), from the summary and the first frame."""
+    s = json.load(open(os.path.join(run, "summary.json")))
+    fs = sorted(glob.glob(os.path.join(run, "frames", "*.vtu")))
+    up = 2 if s["geometry"] == "3d" else 1
+    x0 = meshio.read(fs[0]).points
+    r0 = np.hypot(x0[:, 0], x0[:, 1]) if up == 2 else np.abs(x0[:, 0])
+    layer = np.rint((x0[:, up] - x0[:, up].min()) / s["dx"])
+    return s, s["dx"], up, fs, x0, r0, layer
+
+
 def partition(run):
     p = json.load(open(os.path.join(run, "summary.json")))["parameters"]
     if p.get("strength", "von_mises") != "von_mises" or p.get("hardening", 0.0):
@@ -43,18 +55,11 @@ def partition(run):
 
 def plastic_work_by_position(run):
     """Per frame: the plastic work of the outer ring, the axis column, the wall layer and the interior, / KE0."""
-    s = json.load(open(os.path.join(run, "summary.json")))
+    s, dx, up, fs, x0, r0, layer = run_layout(run)
     p = s["parameters"]
-    fs = sorted(glob.glob(os.path.join(run, "frames", "*.vtu")))
-    up = 2 if s["geometry"] == "3d" else 1
-    first = meshio.read(fs[0])
-    x0 = first.points
-    r0 = np.hypot(x0[:, 0], x0[:, 1]) if up == 2 else np.abs(x0[:, 0])
-    dx = p["dx"] or p["diameter"] / p["resolution"]
-    layer = np.rint((x0[:, up] - x0[:, up].min()) / dx)        # the lattice layer above the wall, 0, 1, ...
     outer, axis, wall = r0 > p["diameter"] / 2 - dx, r0 < dx, layer == 0
     classes = dict(outer=outer, axis=axis, wall=wall, interior=~(outer | axis | wall))
-    d = first.point_data
+    d = meshio.read(fs[0]).point_data
     ke0 = 0.5 * (d["mass"] * (d["velocity"] ** 2).sum(axis=1)).sum()
     bands = list(zip(BANDS[:-1], BANDS[1:]))
     rows, profiles = [], []

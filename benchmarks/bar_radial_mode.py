@@ -10,30 +10,24 @@ the noisiest; a smooth profile gives ~0, a column-to-column zig-zag its half-hei
         # any (r, z) or 3D run with frames: the particles whose initial height lies in [LO, HI) m
 """
 import argparse
-import glob
-import json
 import os
 import sys
 
 import meshio
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bar_energy_partition import run_layout  # noqa: E402
+
 LAYERS = (5, 30)        # the lattice layers above the wall that are averaged (the plastic zone, off the wall layer)
 COLUMNS = 10            # columns from the axis
 
 
 def column_profiles(run, frame, z0_range=None, columns=COLUMNS):
-    s = json.load(open(os.path.join(run, "summary.json")))
-    p = s["parameters"]
-    dx = s.get("dx") or p.get("dx") or p["diameter"] / p["resolution"]
-    threed = s["geometry"] == "3d"
-    up = 2 if threed else 1
-    fs = sorted(glob.glob(os.path.join(run, "frames", "*.vtu")))
-    x0 = meshio.read(fs[0]).points
+    _, dx, up, fs, x0, r0, layer = run_layout(run)
+    threed = up == 2
     f = meshio.read(fs[frame])
     x, d = f.points, f.point_data
-    r0 = np.hypot(x0[:, 0], x0[:, 1]) if threed else np.abs(x0[:, 0])
-    layer = np.rint((x0[:, up] - x0[:, up].min()) / dx)
     S = d["deviatoric_stress"].reshape(-1, 3, 3)
     v = d["velocity"]
     if threed:
