@@ -29,8 +29,6 @@
 # collins_map: the Collins preset unconfined at resolution 6, its deposit-map inputs back;
 # volume: the CUDA suite, the throughput before/after, kt_impact (r, z) at 80 with the volume weights, +- the axis factor;
 # consistent: the opt-in pair_energy=consistent on a card (its CUDA-suite test and kt_impact (r, z) at 80);
-# kt3dlim: the vertical 3D kt_impact at 16 with av_limiter=van_leer (the limiter stage's first run alone);
-# limiter: the limited viscosity (--set av_limiter=van_leer) in 3D: iron_bar at 40 and 80 across, kt_impact vertical at 16.
 # limiter16: issue 16's angle runs at 16 (90 / 60 / 45 deg) and the (r, z) run, all with av_limiter=van_leer;
 # limiterbar: the 3D bar with av_limiter=van_leer at 40 and 80 across, and with the default viscosity at 80;
 # weakbar: the bar at av_alpha 0.25, av_beta 0.5: 3D at 80 across, (r, z) at 160 across (and at the default viscosity);
@@ -231,22 +229,6 @@ case $stage in
       cp /tmp/kt80_$n/summary.json "$OUT/kt80_${n}_summary.json" 2>/dev/null
     done
     ;;
-  kt3dlim)  # the vertical 3D kt_impact at 16 with the limited viscosity (the limiter stage's first run, alone), the
-            # 3D side of issue 16's vertical check with av_limiter=van_leer (docs/axisymmetric.md 16.9)
-    timeout 200 python3 -m warpsph.cases kt_impact --device cuda:0 --set geometry=3d --set av_limiter=van_leer \
-      --resolution 16 --no-frames --quiet --out /tmp/ktlim3d --overwrite > "$OUT/ktlim3d_16.log" 2>&1
-    echo "kt 3d 16 rc=$?"; grep "^kt_impact:" "$OUT/ktlim3d_16.log"; cp /tmp/ktlim3d/summary.json "$OUT/ktlim3d_16_summary.json"
-    ;;
-  limiter)  # the limited viscosity (av_limiter=van_leer) in 3D: the vertical kt_impact at 16, the bar at 40 and 80 across
-    timeout 200 python3 -m warpsph.cases kt_impact --device cuda:0 --set geometry=3d --set av_limiter=van_leer \
-      --resolution 16 --no-frames --quiet --out /tmp/ktlim3d --overwrite > "$OUT/ktlim3d_16.log" 2>&1
-    echo "kt 3d 16 rc=$?"; grep "^kt_impact:" "$OUT/ktlim3d_16.log"; cp /tmp/ktlim3d/summary.json "$OUT/ktlim3d_16_summary.json"
-    for R in 40 80; do
-      timeout 200 python3 -m warpsph.cases iron_bar --device cuda:0 --set geometry=3d --set av_limiter=van_leer \
-        --resolution $R --no-frames --quiet --out /tmp/barlim3d_$R --overwrite > "$OUT/barlim3d_$R.log" 2>&1
-      echo "bar 3d $R rc=$?"; grep "^iron_bar:" "$OUT/barlim3d_$R.log"; cp /tmp/barlim3d_$R/summary.json "$OUT/barlim3d_${R}_summary.json"
-    done
-    ;;
   limiter16) # issue 16's checks at 16 with the limited viscosity in both geometries (90 / 60 / 45 deg and (r, z))
     timeout 580 python3 benchmarks/kt_oblique_runs.py --device cuda:0 --angles 90 60 45 --resolution 16 \
       --set av_limiter=van_leer --out /tmp/ktl > "$OUT/kt_oblique_limiter.log" 2>&1
@@ -287,6 +269,6 @@ case $stage in
       -print | tar -cf - -T - | tar -xf - -C "$OUT")
     ;;
   *)
-    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, issue10, kt80rz, collins_map, consistent, kt3dlim, limiter, limiter16, limiterbar, weakbar, plateau)"; exit 2
+    echo "unknown stage $stage (final, cudatest, validation, pierazzo, pvariants, nakamura, mini, largest, kt80, oblique, unconfined, collins, collins_blocks, rz, issue10, kt80rz, collins_map, consistent, limiter16, limiterbar, weakbar, plateau)"; exit 2
     ;;
 esac
