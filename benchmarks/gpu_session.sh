@@ -29,6 +29,7 @@
 # collins_map: the Collins preset unconfined at resolution 6, its deposit-map inputs back;
 # volume: the CUDA suite, the throughput before/after, kt_impact (r, z) at 80 with the volume weights, +- the axis factor;
 # consistent: the opt-in pair_energy=consistent on a card (its CUDA-suite test and kt_impact (r, z) at 80);
+# rzdiv:   the CUDA suite and the (r, z) / plane throughput before/after (docs/axisymmetric.md 22);
 # limiter16: issue 16's angle runs at 16 (90 / 60 / 45 deg) and the (r, z) run, all with av_limiter=van_leer;
 # limiterbar: the 3D bar with av_limiter=van_leer at 40 and 80 across, and with the default viscosity at 80;
 # weakbar: the bar at av_alpha 0.25, av_beta 0.5: 3D at 80 across, (r, z) at 160 across (and at the default viscosity);
@@ -55,8 +56,8 @@ profile() {   # profile_step.py with a label: profile LABEL TIMEOUT ARGS...
   grep -A12 "^| geometry | precision | N | order | state arrays" "$OUT/profile_$label.log" | head -14
 }
 
-cuda_suite() {   # the CUDA suite without tests/test_gpu_validation.py, optionally only what -k $1 selects (239 s on one H200, 2026-12-25)
-  timeout 330 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs ${1:+-k "$1"} \
+cuda_suite() {   # the CUDA suite without tests/test_gpu_validation.py, optionally only what -k $1 selects (386 s on a fresh H200, 2026-12-25 afternoon)
+  timeout 450 python3 -m pytest -q -p no:cacheprovider -o addopts="" -m cuda -rs ${1:+-k "$1"} \
     --ignore tests/test_gpu_validation.py tests/ > "$OUT/pytest_cuda.txt" 2>&1
   echo "pytest rc=$?"; tail -4 "$OUT/pytest_cuda.txt"
 }
@@ -228,6 +229,11 @@ case $stage in
       echo "kt 80 $n rc=$?"; grep "^kt_impact:" "$OUT/kt80_$n.log"
       cp /tmp/kt80_$n/summary.json "$OUT/kt80_${n}_summary.json" 2>/dev/null
     done
+    ;;
+  rzdiv)    # docs/axisymmetric.md 22 (rz_divergence = product / mixed): the CUDA suite (its opt-in bar has both), the default
+            # physics' throughput before/after against benchmarks/out/before
+    cuda_suite
+    rz_compare
     ;;
   limiter16) # issue 16's checks at 16 with the limited viscosity in both geometries (90 / 60 / 45 deg and (r, z))
     timeout 580 python3 benchmarks/kt_oblique_runs.py --device cuda:0 --angles 90 60 45 --resolution 16 \

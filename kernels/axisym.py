@@ -99,6 +99,72 @@ def weighted_continuity_gradient(Lw_sum: Any, L: Any, rho: Any):
     return Lc
 
 
+# A pair coefficient c times the ring weight of the conjugate form's continuity sum and of i's own stress in its force:
+# w_j / w_i for the rate of the ring-weighted density, (1/w_i) sum_j V_j (w_j v_j - w_i v_i) . grad W = sum_j V_j (w_j / w_i)(v_j - v_i)
+# . grad W + k_r v_r / w_i (Garcia-Senz et al. 2009 eq. 8, the default); 1 for its product-rule split (Physics.rz_
+# divergence = "product"), the plain pair divergence sum_j V_j (v_j - v_i) . grad W + k_r v_r / w_i with the same
+# k = sum_j V_j (w_j - w_i) grad W, whose conjugate force carries w_j / w_i on j's stress instead,
+# a_i = sum_j V_j (sigma_i + (w_j / w_i) sigma_j) grad W / rho_i + (P_i - S_thth,i) k_r / (rho_i w_i): the transpose of
+# sum_i V_i w_i sigma_i : L_i (derived here; the ring force -(1/r)[grad (r P) - P grad r] = -grad P in the continuum),
+# pair-antisymmetric per ring (axial momentum pair by pair), and a uniform stress with S_rr = S_thth balances where
+# sum_j V_j grad W = 0 (the even images' k cancels the transpose of its pair part; derived here).  For v_r = a r both
+# give tr L = 2 a in the bulk; the product split has no product term sum_j V_j (w_j - w_i)(v_j - v_i) grad W / w_i,
+# which is O(h^2) for a smooth field but sees a radial odd-even field as -1.75 v_r / r (docs/axisymmetric.md 21-22).
+@wp.func
+def ring_weighted(c: Any, w_j: Any, w_i: Any, product: wp.bool):
+    if product:
+        return c
+    return c * w_j / w_i
+
+
+# rz_divergence = "mixed": the ring form for the volume (continuity equation and pressure force) and the product split
+# for the deviator (its rate sum_j V_j (v_j - v_i) grad W + k_r v_r / r e_th e_th, and its transpose as the deviator's
+# force); each part's force is the transpose of its own rate, so the total energy is kept to round-off, and each
+# balances its uniform state (P; S with S_rr = S_thth).  The pair tensor's deviatoric part moves from the ring
+# coefficients (own c_r, neighbour f_r) to the product ones (own c_p, neighbour f_p): + (c_p - c_r) S_i / rho_i^2
+# + (f_p - f_r) S_j / rho_j^2.
+@wp.func
+def product_deviator_pair(c_p: Any, c_r: Any, f_p: Any, f_r: Any, Bi: Any, Bj: Any):
+    return (c_p - c_r) * Bi + (f_p - f_r) * Bj
+
+
+# The axis split of the product form's deviator rate (rz_divergence = "product" / "mixed"; derived here).  For a
+# uniform radial expansion v_r = a r the plain pair gradient gives eps_rr = A a and the hoop rate k_r v_r / r gives
+# eps_thth = B a, A = sum_j V_j (x_j - x_i)_r d_r W (axis images at their signed radius -r_j) and B = k_r (axis images
+# with their ring radius +r_j): they differ only by the axis images, Delta = A - B = -2 sum_{axis images} V_j r_j d_r W
+# (0.52 on the lattice's axis column, 0 beyond the images' support in any configuration), so the axis column's
+# deviator sees radial-minus-hoop strain where the continuum has none (eps_rr = eps_thth as r -> 0).  Moving
+# (Delta / 2) v_r / r from eps_rr to eps_thth makes the two equal for that field and keeps their sum (so the continuity
+# equation and the balance of a uniform stress with S_rr = S_thth are untouched); its work (S_thth - S_rr)(Delta / 2)
+# v_r / (rho r) is booked through the rate (pass 1), and its conjugate force -(S_thth - S_rr)(Delta / 2) / (rho r) e_r
+# (pass 2) does that work exactly, per particle.  One axis image's term of rho_i Delta:
+@wp.func
+def axis_split_pair(c_j: Any, w_j: Any, gw: Any):
+    return type(w_j)(-2.0) * c_j * w_j * gw[0]
+
+
+# The axis split's rates: eps_rr - s, eps_thth + s with s = (Delta / 2) v_r / r (0 on the axis itself).
+@wp.func
+def axis_split_rate(Lw: Any, x: Any, v: Any, delta: Any):
+    r = x[0]
+    out = Lw
+    if r > type(r)(0.0):
+        s = type(r)(0.5) * delta * v[0] / r
+        out[0, 0] = Lw[0, 0] - s
+        out[2, 2] = Lw[2, 2] + s
+    return out
+
+
+# Its conjugate force per unit mass, -(S_thth - S_rr)(Delta / 2) / (rho r) e_r.
+@wp.func
+def axis_split_force(x: Any, S_rr: Any, S_thth: Any, rho: Any, delta: Any):
+    r = x[0]
+    f = type(x)()
+    if r > type(r)(0.0):
+        f[0] = -(S_thth - S_rr) * type(r)(0.5) * delta / (rho * r)
+    return f
+
+
 # grad r used by the hoop *force* (and its work): the SPH estimate k away from the axis, the exact e_r
 # within h of it (r < support/2), where the signed axis images complete the support and the SPH
 # estimate of a disordered neighbourhood, divided by r -> 0, only injects noise (measured: the Taylor

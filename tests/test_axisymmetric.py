@@ -371,7 +371,11 @@ def test_consistent_continuity_is_the_density_rate_of_garcia_senz():
 # The conjugate form and its opt-in variants (docs/axisymmetric.md 18, 19) together: each must keep its algebraic
 # properties (the two variants scale different factors of the same pair terms, so both paths run in one scene).
 CONJUGATE_VARIANTS = {"mass": dict(pair_weights="mass"), "volume": {},
-                      "volume_axis_factor": dict(pair_weights="volume", axis_factor="kernel")}
+                      "volume_axis_factor": dict(pair_weights="volume", axis_factor="kernel"),
+                      "volume_product": dict(rz_divergence="product"),
+                      "mass_product": dict(pair_weights="mass", rz_divergence="product"),
+                      "volume_mixed": dict(rz_divergence="mixed"),
+                      "mass_mixed": dict(pair_weights="mass", rz_divergence="mixed")}
 
 
 @pytest.mark.parametrize("variant", list(CONJUGATE_VARIANTS))
@@ -549,7 +553,9 @@ def test_axis_factor_is_the_continuum_overcount_of_the_ring_weighted_density():
 # the largest error the weighted sums are known to carry on the axis.  The second column, inside the images' support
 # but off the axis, has no such bound and is not checked.  Measured (CPU, fp64), axis column / second column / bulk:
 # the default (work-conjugate form) 1.743 / 0.067 / 0.000, with mass weights the same, with the axis factor 1.219 /
-# -0.121 / 0.000; the symmetric split -0.009 / 0.067 / -0.009; the corrected gradient 0 / 0 / 0.  The bar's and
+# -0.121 / 0.000; the symmetric split -0.009 / 0.067 / -0.009; the corrected gradient 0 / 0 / 0; the product and the
+# mixed divergences (rz_divergence, docs/axisymmetric.md 22) 0 / 0 / 0 with their axis split (0.524 / 0.029 / 0 without
+# it, a scratch build).  The bar's and
 # kt_impact's axis columns carry the default's defect (S_rr - S_thth 0.25-0.31 GPa in the bar, up to 1.1 GPa in the
 # main job; benchmarks/bar_radial_mode.py, docs/axisymmetric.md section 21).
 AXIS_EXPANSION = {
@@ -558,6 +564,8 @@ AXIS_EXPANSION = {
                     "corrected gradient 0; docs/axisymmetric.md section 21)"),
     "symmetric": (dict(pair_energy="symmetric"), None),
     "corrected": (dict(gradient="corrected"), None),
+    "product": (dict(rz_divergence="product"), None),
+    "mixed": (dict(rz_divergence="mixed"), None),
 }
 
 
@@ -609,18 +617,24 @@ def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
 
 # Energy conservation bounds the kinetic energy of the resting cylinder by its initial value plus the run's energy
 # error (the elastic energy starts at 0): K_max / K0 < 1.5, with the run's energy error below 0.5 K0 checked too
-# (measured: plane strain 0.81, energy error 0.06 K0; the (r, z) default 0.82, 0.07 K0, with mass weights or the axis
-# factor the same to 1e-3; at cfl 0.3).
+# (measured: plane strain 0.81, energy error 0.06 K0; the (r, z) default 0.82, 0.07 K0, with mass weights, the axis
+# factor or the mixed divergence the same to 1e-3; at cfl 0.3).
 @pytest.mark.parametrize("geometry,physics_kw", [
     ("plane", {}),
     ("axisymmetric", {}),
     ("axisymmetric", dict(pair_weights="mass")),
     ("axisymmetric", dict(axis_factor="kernel")),
+    pytest.param("axisymmetric", dict(rz_divergence="product"), marks=pytest.mark.xfail(
+        strict=True, reason="the product divergence's axis column is stiff: K_max / K0 = 2.40 here (energy error 1.36 "
+                            "K0) at cfl 0.3, 0.76 / 0.74 at cfl 0.2 / 0.1 (its force is the exact transpose, so the growth "
+                            "is the time step's: the axis rings' planar volumes count fully in the neighbours' divergence; "
+                            "docs/axisymmetric.md 22)")),
+    ("axisymmetric", dict(rz_divergence="mixed")),
     pytest.param("axisymmetric", dict(pair_energy="symmetric"), marks=pytest.mark.xfail(
         strict=True, reason="the symmetric split's continuity equation is not the conjugate of its force: K_max / K0 = "
                             "52 here; the growth does not depend on the time step (27-33x at 2 ms for cfl 0.05-0.2), "
                             "docs/axisymmetric.md 18")),
-], ids=["plane", "rz_default", "rz_consistent_mass", "rz_volume_axis_factor", "rz_symmetric"])
+], ids=["plane", "rz_default", "rz_consistent_mass", "rz_volume_axis_factor", "rz_product", "rz_mixed", "rz_symmetric"])
 def test_resting_fluid_without_viscosity_stays_at_rest(geometry, physics_kw):
     growth, energy_error = _resting_fluid_growth(physics_kw, geometry)
     print(geometry, physics_kw, "K_max / K0", growth, "energy error / K0", energy_error)

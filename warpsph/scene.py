@@ -243,6 +243,9 @@ class Physics:
     pair_weights: str = "auto"        # with pair_energy = consistent in (r, z): mass | volume (the continuity pair sum
     #                                   over the neighbours' volumes, Colagrossi & Landrini 2003, and its conjugate force)
     #                                   | auto (volume with the consistent (r, z) form, else mass)
+    rz_divergence: str = "ring"       # with pair_energy = consistent in (r, z): ring (the ring-weighted density's rate,
+    #                                   (1/r) D(r v)) | product (the plain pair divergence + k_r v_r / r; kernels/axisym.py)
+    #                                   | mixed (ring for the volume, product for the deviator)
     gradient: str = "standard"        # standard | corrected: the normalised kernel gradient B_i grad W
     #                                   (Randles & Libersky 1996) in L and the stress force (docs/axisymmetric.md §7)
     fields: tuple = ()                # optional declared per-particle fields to carry (kernels/fields.py),
@@ -287,6 +290,11 @@ class Physics:
         need(self.pair_weights in ("mass", "volume", "auto"), "pair_weights", "mass, volume, auto")
         need(self.pair_weights != "volume" or self.pair_energy in ("consistent", "auto"), "pair_weights",
              "mass unless pair_energy = consistent (volume weights are a variant of that form)")
+        need(self.rz_divergence in ("ring", "product", "mixed"), "rz_divergence", "ring, product, mixed")
+        need(self.rz_divergence == "ring" or self.pair_energy in ("consistent", "auto"), "rz_divergence",
+             "ring unless pair_energy = consistent (product and mixed are variants of that form)")
+        need(self.rz_divergence == "ring" or self.axis_factor == "none", "rz_divergence",
+             "ring with axis_factor = kernel (the axis factor scales the ring-weighted sums)")
         need(self.gradient == "standard" or self.pair_energy in ("symmetric", "auto"), "pair_energy",
              "symmetric with gradient = corrected (the corrected gradient books the pressure work locally)")
         need(self.gradient == "standard" or self.hoop_terms != "consistent", "gradient",
@@ -321,8 +329,8 @@ class Physics:
     def for_geometry(self, geometry):
         """These options with the per-geometry defaults ("auto") filled in.  pair_energy: in (r, z) the work-conjugate
         form (consistent, docs/axisymmetric.md section 20) where the other options allow it (continuity density, exact
-        hoop terms, standard gradient), else symmetric; pair_weights: volume with that (r, z) form, else mass.  An
-        explicit choice is kept as it is (and checked by `validated`)."""
+        hoop terms, standard gradient), else symmetric; pair_weights: volume with that (r, z) form, else mass;
+        rz_divergence: ring outside (r, z).  An explicit choice is kept as it is (and checked by `validated`)."""
         pe, pw = self.pair_energy, self.pair_weights
         if pe == "auto":
             rz = (geometry == geo.AXISYMMETRIC and self.density_method == "continuity" and self.hoop_terms == "exact"
@@ -330,7 +338,8 @@ class Physics:
             pe = "consistent" if rz else "symmetric"
         if pw == "auto":
             pw = "volume" if pe == "consistent" and geometry == geo.AXISYMMETRIC else "mass"
-        return replace(self, pair_energy=pe, pair_weights=pw)
+        rd = self.rz_divergence if geometry == geo.AXISYMMETRIC else "ring"     # an (r, z) option
+        return replace(self, pair_energy=pe, pair_weights=pw, rz_divergence=rd)
 
     @property
     def h_over_dx(self):
