@@ -99,48 +99,65 @@ def weighted_continuity_gradient(Lw_sum: Any, L: Any, rho: Any):
     return Lc
 
 
-# A pair coefficient c times the ring weight of the conjugate form's continuity sum and of i's own stress in its force:
-# w_j / w_i for the rate of the ring-weighted density, (1/w_i) sum_j V_j (w_j v_j - w_i v_i) . grad W = sum_j V_j (w_j / w_i)(v_j - v_i)
-# . grad W + k_r v_r / w_i (Garcia-Senz et al. 2009 eq. 8, the default); 1 for its product-rule split (Physics.rz_
-# divergence = "product"), the plain pair divergence sum_j V_j (v_j - v_i) . grad W + k_r v_r / w_i with the same
-# k = sum_j V_j (w_j - w_i) grad W, whose conjugate force carries w_j / w_i on j's stress instead,
-# a_i = sum_j V_j (sigma_i + (w_j / w_i) sigma_j) grad W / rho_i + (P_i - S_thth,i) k_r / (rho_i w_i): the transpose of
-# sum_i V_i w_i sigma_i : L_i (derived here; the ring force -(1/r)[grad (r P) - P grad r] = -grad P in the continuum),
-# pair-antisymmetric per ring (axial momentum pair by pair), and a uniform stress with S_rr = S_thth balances where
-# sum_j V_j grad W = 0 (the even images' k cancels the transpose of its pair part; derived here).  For v_r = a r both
-# give tr L = 2 a in the bulk; the product split has no product term sum_j V_j (w_j - w_i)(v_j - v_i) grad W / w_i,
-# which is O(h^2) for a smooth field but sees a radial odd-even field as -1.75 v_r / r (docs/axisymmetric.md 21-22).
+# The pair weights of the conjugate form (Physics.rz_divergence; docs/axisymmetric.md 22).  The continuity equation
+# and the deviator's rate of particle i are  L_i = sum_j V_j c_ij (v_j - v_i) grad W_ij + (g_r v_r / w_i) e_th e_th, and
+# their conjugate force is the transpose of sum_i V_i w_i sigma_i : L_i:
+#     a_i = sum_j V_j (c_ij sigma_i + (w_j / w_i) c_ji sigma_j) grad W_ij / rho_i + (P_i - S_thth,i) g_r / (rho_i w_i),
+# pair-antisymmetric per ring (axial momentum pair by pair, total energy to round-off); a uniform stress with S_rr =
+# S_thth balances where sum_j V_j grad W = 0 when g = sum_j V_j (w_i c_ij + w_j c_ji - 2 w_i) grad W_ij (derived here).
+#   ring (default):  c_ij = w_j / w_i, g = sum_j V_j (w_j - w_i) grad W: the rate of the ring-weighted density,
+#                    (1/w_i) sum_j V_j (w_j v_j - w_i v_i) . grad W (Garcia-Senz et al. 2009 eq. 8);
+#   product:         c_ij = 1, the same g: its product-rule split, the plain pair gradient plus the hoop rate;
+#   geometric:       c_ij = sqrt(w_j / w_i), g = 2 sum_j V_j (sqrt(w_i w_j) - w_i) grad W = 2 sqrt(w_i) grad sqrt(w):
+#                    the pair's force weighted by the geometric mean ring radius, (sigma_i + sigma_j) sqrt(w_i w_j).
+# Each gives tr L = 2 a for v_r = a r in the bulk.  They differ at the axis and for a radial odd-even field: the ring
+# form's term sum_j V_j (c_ij - 1)(v_j - v_i) grad W, O(h^2) for a smooth field, sees such a field as -1.75 v_r / r
+# (the geometric form about half of it, the product form none); and in how a small axis ring is counted in its
+# neighbours' divergence, c_ji = w_i / w_j (ring), 1 (product), sqrt(w_i / w_j) (geometric): with 1 the axis
+# column's radial frequency is high (the product form's resting fluid is unstable at cfl 0.3).
+RZ_FORMS = ("ring", "product", "geometric")
+
+
+# c x the own coefficient c_ij (the continuity weight and i's own stress in the force); (c w_j) / w_i for the ring form,
+# in the order of operations of the default before these forms (bit-identical results).
 @wp.func
-def ring_weighted(c: Any, w_j: Any, w_i: Any, product: wp.bool):
-    if product:
+def own_weighted(c: Any, w_j: Any, w_i: Any, form: int):
+    if form == 1:
         return c
+    if form == 2:
+        return c * wp.sqrt(w_j / w_i)
     return c * w_j / w_i
 
 
-# rz_divergence = "mixed": the ring form for the volume (continuity equation and pressure force) and the product split
-# for the deviator (its rate sum_j V_j (v_j - v_i) grad W + k_r v_r / r e_th e_th, and its transpose as the deviator's
-# force); each part's force is the transpose of its own rate, so the total energy is kept to round-off, and each
-# balances its uniform state (P; S with S_rr = S_thth).  The pair tensor's deviatoric part moves from the ring
-# coefficients (own c_r, neighbour f_r) to the product ones (own c_p, neighbour f_p): + (c_p - c_r) S_i / rho_i^2
-# + (f_p - f_r) S_j / rho_j^2.
+# c x the neighbour coefficient (w_j / w_i) c_ji of j's stress in i's force.
 @wp.func
-def product_deviator_pair(c_p: Any, c_r: Any, f_p: Any, f_r: Any, Bi: Any, Bj: Any):
-    return (c_p - c_r) * Bi + (f_p - f_r) * Bj
+def neighbour_weighted(c: Any, w_j: Any, w_i: Any, form: int):
+    if form == 1:
+        return c * w_j / w_i
+    if form == 2:
+        return c * wp.sqrt(w_j / w_i)
+    return c
 
 
-# The axis split of the product form's deviator rate (rz_divergence = "product" / "mixed"; derived here).  For a
-# uniform radial expansion v_r = a r the plain pair gradient gives eps_rr = A a and the hoop rate k_r v_r / r gives
-# eps_thth = B a, A = sum_j V_j (x_j - x_i)_r d_r W (axis images at their signed radius -r_j) and B = k_r (axis images
-# with their ring radius +r_j): they differ only by the axis images, Delta = A - B = -2 sum_{axis images} V_j r_j d_r W
-# (0.52 on the lattice's axis column, 0 beyond the images' support in any configuration), so the axis column's
-# deviator sees radial-minus-hoop strain where the continuum has none (eps_rr = eps_thth as r -> 0).  Moving
-# (Delta / 2) v_r / r from eps_rr to eps_thth makes the two equal for that field and keeps their sum (so the continuity
-# equation and the balance of a uniform stress with S_rr = S_thth are untouched); its work (S_thth - S_rr)(Delta / 2)
-# v_r / (rho r) is booked through the rate (pass 1), and its conjugate force -(S_thth - S_rr)(Delta / 2) / (rho r) e_r
-# (pass 2) does that work exactly, per particle.  One axis image's term of rho_i Delta:
+# The geometric form's hoop coefficient, one pair's term of rho_i g: 2 mu_j (sqrt(w_i w_j) - w_i) grad W.
 @wp.func
-def axis_split_pair(c_j: Any, w_j: Any, gw: Any):
-    return type(w_j)(-2.0) * c_j * w_j * gw[0]
+def grad_r_pair_geometric(mu_j: Any, w_j: Any, w_i: Any, gw: Any):
+    return (type(w_j)(2.0) * mu_j * (wp.sqrt(w_i * w_j) - w_i)) * gw
+
+
+# The axis split of the product and geometric forms' deviator rate (derived here).  For a uniform radial expansion
+# v_r = a r the rate gives eps_rr = A a and eps_thth = B a, A = sum_j V_j c_ij (x_j - x_i)_r d_r W (axis images at their
+# signed radius -r_j) and B = g_r (images with their ring radius +r_j).  In the product form they differ only by the
+# axis images (Delta = A - B = 0.52 on the lattice's axis column, 0 beyond the images' support in any configuration), so
+# the axis column's deviator sees radial-minus-hoop strain where the continuum has none (eps_rr = eps_thth as r -> 0).
+# Moving (Delta / 2) v_r / r from eps_rr to eps_thth makes the two equal for that field and keeps their sum (so the
+# continuity equation and the balance of a uniform stress with S_rr = S_thth are untouched); its work (S_thth - S_rr)
+# (Delta / 2) v_r / (rho r) is booked through the rate (pass 1), and its conjugate force -(S_thth - S_rr)(Delta / 2) /
+# (rho r) e_r (pass 2) does that work exactly, per particle.  One pair's term of rho_i A (c the pair's continuity weight
+# mu_j c_ij, rij = x_i - x_j):
+@wp.func
+def split_moment_pair(c: Any, rij: Any, gw: Any):
+    return -c * rij[0] * gw[0]
 
 
 # The axis split's rates: eps_rr - s, eps_thth + s with s = (Delta / 2) v_r / r (0 on the axis itself).

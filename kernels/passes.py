@@ -73,9 +73,8 @@ class Spec:
     axis_factor: bool = False          # pair_energy = "consistent" in (r, z): weighted sums / f(r/h) (axisym.py)
     volume_weights: bool = False       # pair_energy = "consistent" in (r, z): the continuity pair sum over neighbours'
     #                                    volumes and its conjugate force (Physics.pair_weights = "volume")
-    rz_divergence: str = "ring"        # pair_energy = "consistent" in (r, z): ring | product (the plain pair divergence
-    #                                    + k_r v_r / r, and its conjugate force) | mixed (ring for the volume, product for
-    #                                    the deviator): Physics.rz_divergence, kernels/axisym.py
+    rz_divergence: str = "ring"        # pair_energy = "consistent" in (r, z): the pair weights of the divergence and its
+    #                                    conjugate force, ring | product | geometric (Physics.rz_divergence, kernels/axisym.py)
     corrected: bool = False            # corrected kernel gradient B_i grad W in L and the stress force (kernels/correction.py)
     hoop_moment: float = 1.0           # axisymmetric exact hoop terms x this (Physics.hoop_terms = "lattice": the
     #                                    lattice gradient moment M, warpsph/initial.py lattice_gradient_moment)
@@ -184,18 +183,15 @@ def build_passes(spec: Spec):
     if rz_consistent and not consistent:
         raise ValueError("pair_energy = 'consistent' in (r, z) takes the consistent hoop terms (warpsph/solver.py)")
     axis_s, vol_w = spec.axis_factor, spec.volume_weights   # Physics.axis_factor = "kernel", pair_weights = "volume"
-    # Physics.rz_divergence: the product split in the continuity equation and the pressure force (prod_p), in the
-    # deviator's rate and force (prod_s); "mixed" is ring for the volume and product for the deviator
-    if spec.rz_divergence not in ("ring", "product", "mixed"):
-        raise ValueError(f"rz_divergence {spec.rz_divergence!r}")
-    prod_p = spec.rz_divergence == "product"
-    prod_s = spec.rz_divergence in ("product", "mixed")
-    product = prod_p or prod_s
-    if (axis_s or vol_w or product) and not rz_consistent:
-        raise ValueError("the axis factor, the volume weights and the product divergence are variants of the "
-                         "conjugate (r, z) form (pair_energy = 'consistent'; warpsph/solver.py)")
-    if product and axis_s:
-        raise ValueError("the product divergence is not combined with the axis factor (warpsph/solver.py)")
+    # Physics.rz_divergence: the pair weights of the conjugate form (kernels/axisym.py RZ_FORMS); the product and
+    # geometric forms carry the axis split of their deviator rate
+    form = ax.RZ_FORMS.index(spec.rz_divergence)
+    split = form != 0
+    if (axis_s or vol_w or split) and not rz_consistent:
+        raise ValueError("the axis factor, the volume weights and the product / geometric divergences are variants of "
+                         "the conjugate (r, z) form (pair_energy = 'consistent'; warpsph/solver.py)")
+    if split and axis_s:
+        raise ValueError("the product / geometric divergences are not combined with the axis factor (warpsph/solver.py)")
     visc_pair = ax.viscosity_rz3d_pair if visc3d else T.monaghan_viscosity
     if spec.hoop_moment != 1.0:
         # Physics.hoop_terms = "lattice": the exact hoop rate, force and work x M, as the pair sums see a uniform P's
@@ -235,6 +231,8 @@ def build_passes(spec: Spec):
     def hoop_pair(mu_j: real, wj: real, wi: real, sj: real, si: real, gw: vec3):
         if wp.static(axis_s):
             return ax.grad_r_pair_scaled(mu_j, wj, wi, sj, si, gw)
+        if wp.static(form == 2):
+            return ax.grad_r_pair_geometric(mu_j, wj, wi, gw)
         return ax.grad_r_pair(mu_j, wj, wi, gw)
 
     # grad r of the hoop terms (consistent geometry): the SPH estimate k, the exact e_r within h of the axis
@@ -320,8 +318,7 @@ def build_passes(spec: Spec):
         Lreal = mat33()       # axisymmetric: the gradient of the work term (weighted for real pairs)
         kvec = vec3()         # axisymmetric: rho_i x the SPH estimate of grad r (normalises the hoop terms)
         Msum = mat33()        # corrected gradient: rho_i x the normalisation matrix M_i
-        Ldev = mat33()        # rz_divergence = "mixed": rho_i x the deviator's (product) gradient
-        dax = zero            # rz_divergence = "product" / "mixed": rho_i x the axis split Delta (kernels/axisym.py)
+        dax = zero            # rz_divergence product / geometric: rho_i x the rate's radial moment A (kernels/axisym.py)
         for mask in range(wp.static(n_mask)):
             if image_active(xi, mask, C):
                 xq = image_point(xi, mask, C)
@@ -365,14 +362,11 @@ def build_passes(spec: Spec):
                                         # (w_j / w_i)-weighted: makes S:L/rho the exact work of the
                                         # radius-weighted stress force of pass 2 (real and wall pairs; every image
                                         # in the conjugate form)
-                                        wr = ax.ring_weighted(si * vol * mu_j, image_weight(xj, mask, C), wi,
-                                                              wp.static(prod_p))
+                                        wr = ax.own_weighted(si * vol * mu_j, image_weight(xj, mask, C), wi,
+                                                             wp.static(form))
                                         Lreal += wr * wp.outer(vj - vi, gw)
-                                        if wp.static(prod_s and not prod_p):
-                                            Ldev += (si * vol * mu_j) * wp.outer(vj - vi, gw)
-                                        if wp.static(prod_s):
-                                            if (mask & 1) != 0:
-                                                dax += ax.axis_split_pair(vol * mu_j, image_weight(xj, mask, C), gw)
+                                        if wp.static(split):
+                                            dax += ax.split_moment_pair(wr, rij, gw)
                                     else:
                                         Lreal += mu_j * wp.outer(vj - vi, gw)
         rho = F.r[RHO, i]
@@ -414,11 +408,9 @@ def build_passes(spec: Spec):
                 # weighted by w_j/w_i, axis images plain (pair_energy = "consistent": |w_j'|/w_i); the hoop rate
                 # with the hoop force's grad r
                 Lw = Lreal / rho
-                if wp.static(prod_s and not prod_p):
-                    Lw = Ldev / rho          # the deviator's gradient of rz_divergence = "mixed"
                 Lw[2, 2] = hoop_rate(xi, vi, hoop_g(xi, kvec, rho, C))
-                if wp.static(prod_s):
-                    Lw = ax.axis_split_rate(Lw, xi, vi, dax / rho)
+                if wp.static(split):
+                    Lw = ax.axis_split_rate(Lw, xi, vi, (dax - kvec[0]) / rho)
                 eps_w, spin_w = strain_rate_and_spin(Lw)
                 if wp.static(rz_consistent):
                     # the work-conjugate form: S moves with the gradient whose work is booked (section 15), here
@@ -483,7 +475,7 @@ def build_passes(spec: Spec):
         Ai = (Si - wp.diag(vec3(Pi, Pi, Pi))) / (rhoi * rhoi)   # sigma_i / rho_i^2
         Phoop = Pi            # the pressure and S_thth of the hoop force
         Shoop = Si[2, 2]
-        Srr = Si[0, 0]        # the radial deviator of the axis split's force (rz_divergence = "product" / "mixed")
+        Srr = Si[0, 0]        # the radial deviator of the axis split's force (rz_divergence product / geometric)
         if wp.static(spec.fracture):
             # the stress damaged material carries (kernels/fracture.py); contact tests keep the stored stress
             di = F.r[DMG, i]
@@ -502,7 +494,7 @@ def build_passes(spec: Spec):
         acc = vec3()
         du = zero
         kvec = vec3()         # axisymmetric: rho_i x the SPH grad r, as in pass 1
-        dax = zero            # rz_divergence = "product" / "mixed": rho_i x the axis split Delta, as in pass 1
+        dax = zero            # rz_divergence product / geometric: rho_i x the rate's radial moment A, as in pass 1
         xsph = vec3()
         mu_max = zero
         div_p = zero          # viscosity_rz = "3d": rho_i x the in-plane divergence (pair sum, as pass 1's tr L)
@@ -530,21 +522,16 @@ def build_passes(spec: Spec):
                             vol = pair_volume(F, i, j)
                             if wp.static(consistent):
                                 kvec += vol * hoop_pair(mu_j, wj, wi, ring_factor(wj, C), si, gw)
-                            if wp.static(prod_s):
-                                if (mask & 1) != 0:
-                                    dax += ax.axis_split_pair(vol * mu_j, wj, gw)
                             Aj = (Sj - wp.diag(vec3(Pj, Pj, Pj))) / (rhoj * rhoj)
                             # the transpose of pass 1's scaled sums: i's own terms x s_i vol, j's x s_j / vol (1 without
                             # the axis factor and the volume weights)
-                            ratio = ax.ring_weighted(si * vol, wj, wi, wp.static(prod_p))
-                            fj = ring_factor(wj, C) / vol
-                            if wp.static(prod_p):
-                                fj = fj * wj / wi     # the product divergence's force: r_j / r_i on j's stress
-                            if wp.static(axis_s or vol_w or product):
+                            ratio = ax.own_weighted(si * vol, wj, wi, wp.static(form))
+                            fj = ax.neighbour_weighted(ring_factor(wj, C) / vol, wj, wi, wp.static(form))
+                            if wp.static(split):
+                                dax += ax.split_moment_pair(ratio * mu_j, rij, gw)
+                            if wp.static(axis_s or vol_w or split):
                                 Aj = fj * Aj
                             Tp = T.stress_pair_tensor(ratio, Ai, Aj)
-                            Sdi = Si              # the deviators in Tp (the damaged ones below)
-                            Sdj = Sj
                             # (Q enters only the symmetric split's energy; the conjugate form books each particle's
                             # own pressure work instead, so fj here only keeps Q the force's pressure coefficient)
                             Q = T.pressure_pair_coefficient(ratio, Pi, rhoi, fj * Pj, rhoj)
@@ -556,12 +543,6 @@ def build_passes(spec: Spec):
                                     Tp = T.stress_pair_tensor(ratio, Ai, fj * Aj)
                                     Q = T.pressure_pair_coefficient(ratio, Pei, rhoi, fj * Pej, rhoj)
                                     Pown = Pei
-                                    Sdi = Sei
-                                    Sdj = Sej
-                            if wp.static(prod_s and not prod_p):
-                                # "mixed": the deviator's coefficients are the product split's (kernels/axisym.py)
-                                Tp += ax.product_deviator_pair(si * vol, ratio, wj / (wi * vol), fj,
-                                                               Sdi / (rhoi * rhoi), Sdj / (rhoj * rhoj))
                             if wp.static(corrected):
                                 Tp = cg.corrected_stress_pair(ratio, Ai, Bi, Aj,
                                                               image_tensor(sym_mat(Wk.B[j]), mask, C))
@@ -609,8 +590,8 @@ def build_passes(spec: Spec):
                                 xsph += T.xsph_term(mu_j, rhoi, rhoj, wf(q), C.wnorm, vij)
         hf, hdu = hoop_force(xi, vi, Phoop, Shoop, rhoi, hoop_g(xi, kvec, rhoi, C))   # pass 1's hoop rate's conjugate
         acc += hf
-        if wp.static(prod_s):
-            acc += ax.axis_split_force(xi, Srr, Shoop, rhoi, dax / rhoi)     # pass 1's axis split's conjugate
+        if wp.static(split):
+            acc += ax.axis_split_force(xi, Srr, Shoop, rhoi, (dax - kvec[0]) / rhoi)   # pass 1's axis split's conjugate
         if wp.static(not corrected):
             du += hdu                      # corrected: the hoop work is in pass 1's sigma:L/rho
         if wp.static(visc3d):

@@ -374,8 +374,8 @@ CONJUGATE_VARIANTS = {"mass": dict(pair_weights="mass"), "volume": {},
                       "volume_axis_factor": dict(pair_weights="volume", axis_factor="kernel"),
                       "volume_product": dict(rz_divergence="product"),
                       "mass_product": dict(pair_weights="mass", rz_divergence="product"),
-                      "volume_mixed": dict(rz_divergence="mixed"),
-                      "mass_mixed": dict(pair_weights="mass", rz_divergence="mixed")}
+                      "volume_geometric": dict(rz_divergence="geometric"),
+                      "mass_geometric": dict(pair_weights="mass", rz_divergence="geometric")}
 
 
 @pytest.mark.parametrize("variant", list(CONJUGATE_VARIANTS))
@@ -565,7 +565,7 @@ AXIS_EXPANSION = {
     "symmetric": (dict(pair_energy="symmetric"), None),
     "corrected": (dict(gradient="corrected"), None),
     "product": (dict(rz_divergence="product"), None),
-    "mixed": (dict(rz_divergence="mixed"), None),
+    "geometric": (dict(rz_divergence="geometric"), None),
 }
 
 
@@ -629,12 +629,12 @@ def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
                             "K0) at cfl 0.3, 0.76 / 0.74 at cfl 0.2 / 0.1 (its force is the exact transpose, so the growth "
                             "is the time step's: the axis rings' planar volumes count fully in the neighbours' divergence; "
                             "docs/axisymmetric.md 22)")),
-    ("axisymmetric", dict(rz_divergence="mixed")),
+    ("axisymmetric", dict(rz_divergence="geometric")),
     pytest.param("axisymmetric", dict(pair_energy="symmetric"), marks=pytest.mark.xfail(
         strict=True, reason="the symmetric split's continuity equation is not the conjugate of its force: K_max / K0 = "
                             "52 here; the growth does not depend on the time step (27-33x at 2 ms for cfl 0.05-0.2), "
                             "docs/axisymmetric.md 18")),
-], ids=["plane", "rz_default", "rz_consistent_mass", "rz_volume_axis_factor", "rz_product", "rz_mixed", "rz_symmetric"])
+], ids=["plane", "rz_default", "rz_consistent_mass", "rz_volume_axis_factor", "rz_product", "rz_geometric", "rz_symmetric"])
 def test_resting_fluid_without_viscosity_stays_at_rest(geometry, physics_kw):
     growth, energy_error = _resting_fluid_growth(physics_kw, geometry)
     print(geometry, physics_kw, "K_max / K0", growth, "energy error / K0", energy_error)
@@ -679,11 +679,10 @@ def test_particle_exactly_on_a_plane_is_harmless(geometry, boundary):
 @pytest.fixture(scope="module")
 def bar10(tmp_path_factory):
     out = {}
-    for key, g, hoop in (("axisymmetric", "axisymmetric", "consistent"), ("exact", "axisymmetric", "exact"),
-                         ("3d", "3d", "exact")):
+    for key, g, kw in (("axisymmetric", "axisymmetric", dict(hoop_terms="consistent")), ("exact", "axisymmetric", {}),
+                       ("geometric", "axisymmetric", dict(rz_divergence="geometric")), ("3d", "3d", {})):
         c = cases.get("iron_bar")
-        res = c.run(out=str(tmp_path_factory.mktemp(key)), write_frames=False, geometry=g, resolution=10,
-                    hoop_terms=hoop)
+        res = c.run(out=str(tmp_path_factory.mktemp(key)), write_frames=False, geometry=g, resolution=10, **kw)
         out[key] = res.summary
     return out
 
@@ -713,6 +712,22 @@ def test_bar_length_matches_3d_at_10_across(bar10):
     assert abs(ax["length_ratio"] / d3["length_ratio"] - 1) < 0.01
 
 
+def test_geometric_bar_footprint_matches_3d_at_10_across(bar10):
+    """The issue-10 check with the opt-in geometric pair weights (rz_divergence = "geometric", docs/axisymmetric.md
+    22): footprint within 3 % of 3D at the same spacing; measured 1.6233 against 1.590 (+2.1 %; at 20 across 1.7033
+    against 1.750, -2.7 %, benchmarks/results/issue10_product/bar_rows.jsonl)."""
+    ax, d3 = bar10["geometric"]["metrics"], bar10["3d"]["metrics"]
+    assert abs(ax["footprint_ratio"] / d3["footprint_ratio"] - 1) < 0.03
+    assert bar10["geometric"]["energy_error"] < 0.01
+
+
+@pytest.mark.xfail(strict=True, reason="geometric pair weights: L1/L0 0.8449 against 3D 0.8346 at 10 across, +1.24 % "
+                   "(the default +1.9 %; at 20 across +1.10 %; docs/axisymmetric.md 22)")
+def test_geometric_bar_length_matches_3d_at_10_across(bar10):
+    ax, d3 = bar10["geometric"]["metrics"], bar10["3d"]["metrics"]
+    assert abs(ax["length_ratio"] / d3["length_ratio"] - 1) < 0.01
+
+
 # The issue-10 convergence check (footprint at 10 / 20 / 40 across: observed order >= 1, the finest two within 2 %) for
 # the default, the opt-in consistent hoop terms and the default with the limited viscosity of issue 13
 # (av_limiter = van_leer: the Monaghan viscosity of the pair velocities reconstructed linearly to the midpoint with a
@@ -725,6 +740,9 @@ FOOTPRINT_STUDY = {
     "consistent": (dict(hoop_terms="consistent"), "measured D1/D0 = 1.603 / 1.673 / 1.761 at 10 / 20 / 40 across: the "
                    "increments grow (0.070, 0.088), finest two 5.3 % apart"),
     "limiter": (dict(av_limiter="van_leer"), None),
+    "geometric": (dict(rz_divergence="geometric"), "measured D1/D0 1.6233 / 1.7033 / 1.7848 at 10 / 20 / 40 across: "
+                  "increments +0.080, +0.082, no order, finest two 4.8 % apart (docs/axisymmetric.md 22)"),
+    "geometric_limiter": (dict(rz_divergence="geometric", av_limiter="van_leer"), None),
 }
 
 

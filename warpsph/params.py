@@ -147,15 +147,14 @@ SOLVER_PARAMS = [
                "among heavy ones keeps a positive density) or masses (mass), each with its conjugate force (volume: "
                "(sigma_i + sigma_j) / (rho_i rho_j)); auto (default): volume with that form, mass otherwise; (r, z) "
                "only; docs/axisymmetric.md sections 19-20"),
-    Param("rz_divergence", "ring", kind="choice", choices=("ring", "product", "mixed"),
-          help="with pair_energy=consistent in (r, z): the divergence of the continuity equation and the deviator's "
-               "rate, each with its conjugate force: ring (default): the rate of the ring-weighted density, "
+    Param("rz_divergence", "ring", kind="choice", choices=("ring", "product", "geometric"),
+          help="with pair_energy=consistent in (r, z): the pair weights of the divergence (continuity equation and "
+               "deviator rate) and of its conjugate force: ring (default): the rate of the ring-weighted density, "
                "(1/r) sum_j V_j (r_j v_j - r_i v_i) . grad W (Garcia-Senz et al. 2009 eq. 8; force weights r_j/r_i on "
-               "i's own stress); product: its product-rule split, the plain pair gradient sum_j V_j (v_j - v_i) grad W "
-               "plus the hoop rate k_r v_r / r with k = sum_j V_j (r_j - r_i) grad W (force weights r_j/r_i on j's "
-               "stress); mixed: ring for the continuity equation and the pressure force, product for the deviator's "
-               "rate and force (each part conjugate on its own); not with axis_factor=kernel; (r, z) only; experimental: "
-               "docs/axisymmetric.md section 22)"),
+               "i's own stress); product: its product-rule split, the plain pair gradient plus the hoop rate k_r v_r / r "
+               "(force weights r_j/r_i on j's stress); geometric: pair weights sqrt(r_j/r_i) (the force weighted by "
+               "sqrt(r_i r_j)); product and geometric with the axis split of the deviator rate; not with "
+               "axis_factor=kernel; (r, z) only; experimental: docs/axisymmetric.md section 22"),
     Param("gradient", "standard", kind="choice", choices=("standard", "corrected"),
           help="velocity gradient and stress force: standard SPH (default) or the corrected (normalised) "
                "kernel gradient with its energy-consistent force (issue 10, experimental: docs/axisymmetric.md)"),

@@ -243,9 +243,9 @@ class Physics:
     pair_weights: str = "auto"        # with pair_energy = consistent in (r, z): mass | volume (the continuity pair sum
     #                                   over the neighbours' volumes, Colagrossi & Landrini 2003, and its conjugate force)
     #                                   | auto (volume with the consistent (r, z) form, else mass)
-    rz_divergence: str = "ring"       # with pair_energy = consistent in (r, z): ring (the ring-weighted density's rate,
-    #                                   (1/r) D(r v)) | product (the plain pair divergence + k_r v_r / r; kernels/axisym.py)
-    #                                   | mixed (ring for the volume, product for the deviator)
+    rz_divergence: str = "ring"       # with pair_energy = consistent in (r, z): the pair weights of the divergence and
+    #                                   its force, ring (the ring-weighted density's rate, (1/r) D(r v)) | product (the
+    #                                   plain pair divergence + k_r v_r / r) | geometric (sqrt(r_j / r_i)): kernels/axisym.py
     gradient: str = "standard"        # standard | corrected: the normalised kernel gradient B_i grad W
     #                                   (Randles & Libersky 1996) in L and the stress force (docs/axisymmetric.md §7)
     fields: tuple = ()                # optional declared per-particle fields to carry (kernels/fields.py),
@@ -290,9 +290,9 @@ class Physics:
         need(self.pair_weights in ("mass", "volume", "auto"), "pair_weights", "mass, volume, auto")
         need(self.pair_weights != "volume" or self.pair_energy in ("consistent", "auto"), "pair_weights",
              "mass unless pair_energy = consistent (volume weights are a variant of that form)")
-        need(self.rz_divergence in ("ring", "product", "mixed"), "rz_divergence", "ring, product, mixed")
+        need(self.rz_divergence in ("ring", "product", "geometric"), "rz_divergence", "ring, product, geometric")
         need(self.rz_divergence == "ring" or self.pair_energy in ("consistent", "auto"), "rz_divergence",
-             "ring unless pair_energy = consistent (product and mixed are variants of that form)")
+             "ring unless pair_energy = consistent (product and geometric are variants of that form)")
         need(self.rz_divergence == "ring" or self.axis_factor == "none", "rz_divergence",
              "ring with axis_factor = kernel (the axis factor scales the ring-weighted sums)")
         need(self.gradient == "standard" or self.pair_energy in ("symmetric", "auto"), "pair_energy",
