@@ -5,7 +5,8 @@ no viscosity) the field v_r = delta (-1)^k (k the lattice column) is set and the
 column 1-8, at mid-height: dS_rr and dS_thth over 2G delta / dx, and the radial strain rate they imply,
 eps_rr = (3 dS_rr / 2G + eps_thth) / 2 (from dS_rr / 2G = eps_rr - (eps_rr + eps_thth) / 3), over delta / dx, with
 eps_thth = v_r / r the field's hoop rate.  The plain plane-strain SPH gradient is blind
-to this field (eps_rr = 0); the corrected gradient of section 7 is too.
+to this field (eps_rr = 0); the corrected gradient of section 7 is too; the pair weights of section 22 (rz_divergence)
+set how much the conjugate form sees it.
 
     python benchmarks/rz_odd_even_rate.py
 """
@@ -29,7 +30,9 @@ def odd_even(arr, scene):
 def main():
     G = MAT.shear_modulus
     for name, ph in (("default (conjugate form)", dict()), ("pair_energy=symmetric", dict(pair_energy="symmetric")),
-                     ("gradient=corrected", dict(gradient="corrected"))):
+                     ("gradient=corrected", dict(gradient="corrected")),
+                     ("rz_divergence=product", dict(rz_divergence="product")),
+                     ("rz_divergence=geometric", dict(rz_divergence="geometric"))):
         _, x, o = lattice("axisymmetric", odd_even, physics=ws.Physics(av_alpha=0.0, av_beta=0.0, **ph))
         k = np.rint(x[:, 0] / DX - 0.5)
         mid = (x[:, 1] > 0.3) & (x[:, 1] < 0.7)
