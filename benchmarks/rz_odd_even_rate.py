@@ -17,7 +17,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests"))
 import warpsph as ws                               # noqa: E402
-from test_axisymmetric import DX, MAT, lattice    # noqa: E402
+from test_axisymmetric import DX, MAT, INVISCID_FLUID as FLUID, lattice    # noqa: E402
 
 DELTA = 1.0
 
@@ -48,6 +48,23 @@ def main():
         print(name)
         for key, vals in rows.items():
             print(f"  {key:24s} " + " ".join(f"{v:7.3f}" for v in vals))
+    # the force's side: an odd-even pressure P = eps K (-1)^k at rest (an inviscid fluid, continuity density), the radial
+    # acceleration per column over eps K / (rho dx) (docs/axisymmetric.md 22: blind where d_ij = (r_j / r_i) c_ji is the
+    # same for the columns at r +- dx)
+    print("radial acceleration of an odd-even pressure, a_r / (eps K / (rho dx)), columns 1-8")
+    eps = 1e-4
+    for name, ph in (("default (ring)", dict()), ("rz_divergence=product", dict(rz_divergence="product")),
+                     ("rz_divergence=geometric", dict(rz_divergence="geometric"))):
+        def odd_even_pressure(arr, scene):
+            k = np.rint(arr["x"][:, 0] / DX - 0.5)
+            arr["rho"][:] = FLUID.rho0 * (1.0 + eps * (-1.0) ** k)
+        _, x, o = lattice("axisymmetric", odd_even_pressure, mat=FLUID, physics=ws.Physics(
+            density_method="continuity", av_alpha=0.0, av_beta=0.0, **ph))
+        k = np.rint(x[:, 0] / DX - 0.5)
+        mid = (x[:, 1] > 0.3) & (x[:, 1] < 0.7)
+        scale = eps * FLUID.eos.K / (FLUID.rho0 * DX)
+        vals = [o["a"][mid & (k == c), 0].mean() / scale for c in range(1, 9)]
+        print(f"  {name:24s} " + " ".join(f"{v:7.3f}" for v in vals))
     return 0
 
 
