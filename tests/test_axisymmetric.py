@@ -368,8 +368,9 @@ def test_consistent_continuity_is_the_density_rate_of_garcia_senz():
     assert err["own"] > 1e-3
 
 
-# The conjugate form and its opt-in variants (docs/axisymmetric.md 18, 19) together: each must keep its algebraic
-# properties (the two variants scale different factors of the same pair terms, so both paths run in one scene).
+# The conjugate form and its opt-in variants (docs/axisymmetric.md 18, 19, 22) together: each must keep its algebraic
+# properties (the variants scale different factors of the same pair terms; the pair weights of rz_divergence change
+# both the continuity sum and its transpose force, and add the axis split with its conjugate force).
 CONJUGATE_VARIANTS = {"mass": dict(pair_weights="mass"), "volume": {},
                       "volume_axis_factor": dict(pair_weights="volume", axis_factor="kernel"),
                       "volume_product": dict(rz_divergence="product"),
