@@ -29,7 +29,6 @@
 # collins_map: the Collins preset unconfined at resolution 6, its deposit-map inputs back;
 # volume: the CUDA suite, the throughput before/after, kt_impact (r, z) at 80 with the volume weights, +- the axis factor;
 # consistent: the opt-in pair_energy=consistent on a card (its CUDA-suite test and kt_impact (r, z) at 80);
-# rzdiv:   the CUDA suite and the (r, z) / plane throughput before/after (docs/axisymmetric.md 22);
 # limiter16: issue 16's angle runs at 16 (90 / 60 / 45 deg) and the (r, z) run, all with av_limiter=van_leer;
 # limiterbar: the 3D bar with av_limiter=van_leer at 40 and 80 across, and with the default viscosity at 80;
 # weakbar: the bar at av_alpha 0.25, av_beta 0.5: 3D at 80 across, (r, z) at 160 across (and at the default viscosity);
@@ -189,8 +188,8 @@ case $stage in
       --variant default: --variant limiter:av_limiter=van_leer --out "$OUT/bar_rz.jsonl" > "$OUT/bar_rz.log" 2>&1
     echo "bar rc=$?"; cut -c1-220 "$OUT/bar_rz.jsonl"
     ;;
-  issue10)  # issue 10's GPU rows on the final kernel: the CUDA suite and, with benchmarks/out/before
-            # (the tree before the stress-rate fix, 79ce2ab) the (r, z) and plane throughput before/after
+  issue10)  # issue 10's GPU rows on the final kernel: the CUDA suite and, with benchmarks/out/before (the tree to
+            # compare against) the (r, z) and plane throughput before/after (79ce2ab in section 15, 4e45396 in 22)
     cuda_suite
     rz_compare
     ;;
@@ -229,11 +228,6 @@ case $stage in
       echo "kt 80 $n rc=$?"; grep "^kt_impact:" "$OUT/kt80_$n.log"
       cp /tmp/kt80_$n/summary.json "$OUT/kt80_${n}_summary.json" 2>/dev/null
     done
-    ;;
-  rzdiv)    # docs/axisymmetric.md 22 (rz_divergence = product / mixed): the CUDA suite (its opt-in bar has both), the default
-            # physics' throughput before/after against benchmarks/out/before
-    cuda_suite
-    rz_compare
     ;;
   limiter16) # issue 16's checks at 16 with the limited viscosity in both geometries (90 / 60 / 45 deg and (r, z))
     timeout 580 python3 benchmarks/kt_oblique_runs.py --device cuda:0 --angles 90 60 45 --resolution 16 \

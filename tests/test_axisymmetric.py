@@ -555,8 +555,8 @@ def test_axis_factor_is_the_continuum_overcount_of_the_ring_weighted_density():
 # but off the axis, has no such bound and is not checked.  Measured (CPU, fp64), axis column / second column / bulk:
 # the default (work-conjugate form) 1.743 / 0.067 / 0.000, with mass weights the same, with the axis factor 1.219 /
 # -0.121 / 0.000; the symmetric split -0.009 / 0.067 / -0.009; the corrected gradient 0 / 0 / 0; the product and the
-# mixed divergences (rz_divergence, docs/axisymmetric.md 22) 0 / 0 / 0 with their axis split (0.524 / 0.029 / 0 without
-# it, a scratch build).  The bar's and
+# geometric pair weights (rz_divergence, docs/axisymmetric.md 22) 0 / 0 / 0 with their axis split (without it, scratch
+# builds: product 0.524 / 0.029 / 0, geometric 1.089 / -0.081 / -0.005 and smaller).  The bar's and
 # kt_impact's axis columns carry the default's defect (S_rr - S_thth 0.25-0.31 GPa in the bar, up to 1.1 GPa in the
 # main job; benchmarks/bar_radial_mode.py, docs/axisymmetric.md section 21).
 AXIS_EXPANSION = {
@@ -618,8 +618,8 @@ def _resting_fluid_growth(physics_kw, geometry="axisymmetric", t_end=2e-3):
 
 # Energy conservation bounds the kinetic energy of the resting cylinder by its initial value plus the run's energy
 # error (the elastic energy starts at 0): K_max / K0 < 1.5, with the run's energy error below 0.5 K0 checked too
-# (measured: plane strain 0.81, energy error 0.06 K0; the (r, z) default 0.82, 0.07 K0, with mass weights, the axis
-# factor or the mixed divergence the same to 1e-3; at cfl 0.3).
+# (measured: plane strain 0.81, energy error 0.06 K0; the (r, z) default 0.82, 0.07 K0, with mass weights or the axis
+# factor the same to 1e-3; the geometric pair weights 0.79, 0.07 K0; at cfl 0.3).
 @pytest.mark.parametrize("geometry,physics_kw", [
     ("plane", {}),
     ("axisymmetric", {}),

@@ -5,6 +5,7 @@ from dataclasses import dataclass
 from math import isfinite
 
 from .errors import InputError
+from .kernels.axisym import RZ_FORMS
 from .kernels.smoothing import KERNELS
 
 
@@ -147,7 +148,7 @@ SOLVER_PARAMS = [
                "among heavy ones keeps a positive density) or masses (mass), each with its conjugate force (volume: "
                "(sigma_i + sigma_j) / (rho_i rho_j)); auto (default): volume with that form, mass otherwise; (r, z) "
                "only; docs/axisymmetric.md sections 19-20"),
-    Param("rz_divergence", "ring", kind="choice", choices=("ring", "product", "geometric"),
+    Param("rz_divergence", "ring", kind="choice", choices=RZ_FORMS,
           help="with pair_energy=consistent in (r, z): the pair weights of the divergence (continuity equation and "
                "deviator rate) and of its conjugate force: ring (default): the rate of the ring-weighted density, "
                "(1/r) sum_j V_j (r_j v_j - r_i v_i) . grad W (Garcia-Senz et al. 2009 eq. 8; force weights r_j/r_i on "

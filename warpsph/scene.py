@@ -18,6 +18,7 @@ import numpy as np
 from .errors import InputError
 from .kernels import geometry as geo
 from .kernels.fields import MAX_MIRRORS, OPTIONAL as OPTIONAL_FIELDS
+from .kernels.axisym import RZ_FORMS
 from .kernels.smoothing import KERNELS
 from .materials import Material
 
@@ -290,7 +291,7 @@ class Physics:
         need(self.pair_weights in ("mass", "volume", "auto"), "pair_weights", "mass, volume, auto")
         need(self.pair_weights != "volume" or self.pair_energy in ("consistent", "auto"), "pair_weights",
              "mass unless pair_energy = consistent (volume weights are a variant of that form)")
-        need(self.rz_divergence in ("ring", "product", "geometric"), "rz_divergence", "ring, product, geometric")
+        need(self.rz_divergence in RZ_FORMS, "rz_divergence", ", ".join(RZ_FORMS))
         need(self.rz_divergence == "ring" or self.pair_energy in ("consistent", "auto"), "rz_divergence",
              "ring unless pair_energy = consistent (product and geometric are variants of that form)")
         need(self.rz_divergence == "ring" or self.axis_factor == "none", "rz_divergence",

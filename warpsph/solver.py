@@ -134,7 +134,7 @@ def scene_spec(scene):
                 pair_energy=ph.pair_energy,
                 axis_factor=ph.axis_factor == "kernel" and geo.is_axisymmetric(geometry),
                 volume_weights=ph.pair_weights == "volume" and geo.is_axisymmetric(geometry),
-                rz_divergence=ph.rz_divergence if geo.is_axisymmetric(geometry) else "ring",
+                rz_divergence=ph.rz_divergence,         # "ring" outside (r, z) (Physics.for_geometry)
                 hoop_moment=_hoop_moment(ph, geometry),
                 hydrostatic_images=ph.image_pressure == "hydrostatic",
                 av_limiter=ph.av_limiter == "van_leer" and (ph.av_alpha > 0 or ph.av_beta > 0),
